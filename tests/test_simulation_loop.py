@@ -330,12 +330,35 @@ def test_blow_up_stops_cleanly(pendulum):
 
 
 def test_muscle_nan_stops_with_the_muscle_named(gait_spec, walk_start):
-    # a compliant tendon needs activation > 0: at zero its fiber velocity is infinite
+    # a controller that hands one muscle a NaN excitation poisons its activation and force
+    # (zero activation of a compliant tendon no longer does: the kernel clamps the implied
+    # fiber velocity to the force-velocity curve's range)
     model = _variant(gait_spec, ignore_tendon_compliance=False)
     state = initial_state_from_storage(model, walk_start)
-    res = simulate(model, state, 0.1, controls=0.0, initial_activation=0.0,
-                   integrator_options=WALK)
+    bad = np.full(model.n_muscles, 0.1)
+    bad[3] = np.nan
+
+    def controls(t, view):
+        return bad if t > 0.02 else np.full(model.n_muscles, 0.1)
+
+    res = simulate(model, state, 0.1, controls=controls, integrator_options=WALK)
     assert res.status == SimulationStatus.NAN
     assert "force is not finite" in res.message
     assert any(f"'{m}'" in res.message for m in model.muscle_names)
     assert len(res.trajectory) >= 1
+
+
+def test_default_penetration_bound_lets_2d_gait_start_from_the_moco_walk(tmp_path, walk_start,
+                                                                         model_path):
+    """Row 0 of the Moco walk has 2D_gait's toe sphere (r = 15 mm) 22 mm into the floor: the
+    default blow-up bound must not stop it at step 0 (simulate() and `stsbio simulate`)."""
+    from stsbio.cli import main
+    from stsbio.integrator import Integrator
+
+    assert Integrator.__init__.__kwdefaults__["penetration_fraction"] >= 2.0
+    out = tmp_path / "walk.sto"
+    code = main(["simulate", str(model_path("2D_gait.osim")), "--initial", str(walk_start), "--duration", "0.05",
+                 "--out", str(out), "--quiet"])
+    assert code == 0
+    from stsbio.io import read_storage
+    assert read_storage(out).index[-1] == pytest.approx(0.05)

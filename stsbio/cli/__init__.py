@@ -8,7 +8,8 @@ import sys
 from ..errors import StsbioError
 
 # sub-command name -> module in this package (each has add_parser(sub) and run(args))
-COMMAND_MODULES = ("info", "simulate", "model", "validate")
+COMMAND_MODULES = ("info", "simulate", "model", "validate", "ik", "id", "controller", "optimize",
+                   "evaluate")
 
 
 def _commands() -> dict:

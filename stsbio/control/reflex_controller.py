@@ -121,6 +121,11 @@ class ControllerLayout:
     max_motor_torque: float = 1000.0        # N·m
     excitation_bounds: tuple[float, float] = (0.01, 1.0)
     motor_delays: Optional[Mapping[str, float]] = None   # s, overrides Table 1
+    #: motor dof -> the dofs whose sum is the angle its PD acts on (default: its own).
+    #: ``{"lumbar_extension": ("pelvis_tilt", "lumbar_extension")}`` makes the lumbar
+    #: motor act on the lumbar body's global orientation in a planar model (SCONE's
+    #: BodyOrientationReflex, as the H1120 files use it).
+    motor_chains: Optional[Mapping[str, Sequence[str]]] = None
     priors: Optional[Mapping[str, str]] = None           # overrides DEFAULT_PRIORS
     pathways: PathwayTable = field(default_factory=PathwayTable, compare=False)
 
@@ -132,6 +137,11 @@ class ControllerLayout:
             if len(set(seq)) != len(seq):
                 raise ValueError(f"ControllerLayout.{what} has duplicate names: {seq}")
         missing = [d for d in self.motor_dofs if d not in self.dof_names]
+        chains = dict(self.motor_chains or {})
+        missing += [c for d, ch in chains.items() for c in ch if c not in self.dof_names]
+        extra = [d for d in chains if d not in self.motor_dofs]
+        if extra:
+            raise ValueError(f"ControllerLayout.motor_chains: {extra} are not motor dofs")
         if self.gains.vestibular and self.vestibular_dof not in self.dof_names:
             missing.append(self.vestibular_dof)
         if missing:
@@ -208,9 +218,10 @@ class _Wiring:
                 delay = lay.pathways.motor_delay(d) if delay is None else delay
                 row, dn = n + k_m, sname(d)
                 kp = par(f"{st}.{dn}.KP", "motor.KP", "motor")
-                lin.append((si, row, tap("Q", dof(d), delay), kp, -1.0))
-                lin.append((si, row, tap("QD", dof(d), delay),
-                            par(f"{st}.{dn}.KV", "motor.KV", "motor"), -1.0))
+                kv = par(f"{st}.{dn}.KV", "motor.KV", "motor")
+                for c in (lay.motor_chains or {}).get(d, (d,)):
+                    lin.append((si, row, tap("Q", dof(c), delay), kp, -1.0))
+                    lin.append((si, row, tap("QD", dof(c), delay), kv, -1.0))
                 prod.append((si, row, kp, par(f"{st}.{dn}.P0", "motor.P0", "motor")))
         self.duration_names = PhaseSchedule.parameter_names(lay.states)
         for nmd in self.duration_names:

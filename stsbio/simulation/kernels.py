@@ -53,6 +53,15 @@ _D1, _D2, _D3, _D4 = -0.3211346127989808, -8.149, -0.374, 0.8825327733249912
 _TANH_B = OPENSIM_TANH_STEEPNESS
 #: normalized-tendon-force step of the finite difference that gives the rate's slope
 FD_STEP = 1e-6
+#: compliant tendons: the force-velocity multiplier that the tendon force implies is kept in
+#: the curve's range over |v| <= v_max (and a*f_L away from 0) before it is inverted, so a
+#: fiber driven to an extreme length (f_L ~ 0) gets |v| = v_max instead of an overflow
+FV_MIN = _D1 * math.asinh(-_D2 + _D3) + _D4
+FV_MAX = _D1 * math.asinh(_D2 + _D3) + _D4
+ACTIVE_FLOOR = 1e-9
+#: the normalized tendon force state stays above the tendon curve's asymptote (-c3) so its
+#: inverse (the tendon length) stays finite after a large explicit step
+FT_FLOOR = -0.9 * TENDON_C3
 
 
 def pack_parameters(params: MuscleParameters, applies_force=None) -> np.ndarray:
@@ -142,7 +151,8 @@ def _muscle_step_py(P, S, e, L, V, T, dt, rec, row, t, q, u):
                     z = (x - _B2[k]) / (_B4[k] * x + _B3[k])
                     fal += _B1[k] * math.exp(-0.5 * (z * z))
                 fpe = P[9, i] * (math.exp(P[8, i] * (lmn - 1.0)) - P[10, i])
-                fv = (ft / cos - fpe) / (a * fal)
+                fv = (ft / cos - fpe) / max(a * fal, ACTIVE_FLOOR)
+                fv = min(max(fv, FV_MIN), FV_MAX)
                 vm = (math.sinh((fv - _D4) / _D1) - _D3) / _D2 * P[6, i]
                 vt = V[i] - vm / cos
                 rate = (vt / lts) * (TENDON_C1 * kt * math.exp(kt * (ltn - TENDON_C2)))
@@ -174,7 +184,7 @@ def _muscle_step_py(P, S, e, L, V, T, dt, rec, row, t, q, u):
             zz = 0.5 + 1.5 * a
             fb = 0.5 * math.tanh(_TANH_B * d)
             S[0, i] = a + dt * (((fb + 0.5) / (P[15, i] * zz) + (0.5 - fb) * zz / P[16, i]) * d)
-        S[1, i] = ft + dt * dft
+        S[1, i] = max(ft + dt * dft, FT_FLOOR)
     return bad
 
 
@@ -229,7 +239,7 @@ def muscle_step_numpy(P, S, e, L, V, T, dt, rec, row, t, q, u):
         fb = 0.5 * np.tanh(_TANH_B * d)
         S[ACT] = np.where(ign, e, a + dt * (((fb + 0.5) / (P[TAU_A] * zz)
                                              + (0.5 - fb) * zz / P[TAU_D]) * d))
-        S[FT] = ft + dt * dft
+        S[FT] = np.maximum(ft + dt * dft, FT_FLOOR)
     if bad_mask.any():
         return int(np.flatnonzero(bad_mask)[0]) + 1
     return 0
@@ -249,7 +259,7 @@ def _tendon_rate_numpy(P, ft, a, L, V):
         z = (x - _B2[k]) / (_B4[k] * x + _B3[k])
         fal += _B1[k] * np.exp(-0.5 * (z * z))
     fpe = P[PSCALE] * (np.exp(P[PEXP] * (lmn - 1.0)) - P[POFFSET])
-    fv = (ft / cos - fpe) / (a * fal)
+    fv = np.clip((ft / cos - fpe) / np.maximum(a * fal, ACTIVE_FLOOR), FV_MIN, FV_MAX)
     vm = (np.sinh((fv - _D4) / _D1) - _D3) / _D2 * P[VMAX_MPS]
     vt = V - vm / cos
     return (vt / lts) * (TENDON_C1 * kt * np.exp(kt * (ltn - TENDON_C2)))

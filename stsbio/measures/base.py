@@ -1,0 +1,86 @@
+"""Measure: one term of the objective, SCONE style (weight, threshold, time window).
+
+A measure computes a raw ``value`` from a :class:`~stsbio.measures.record.MeasureInput`;
+its contribution to the fitness is ``weight · value``, or 0 where ``value`` is at or below
+``threshold`` (SCONE's threshold: small residuals count as met).  ``start_time`` and
+``stop_time`` bound the samples it reads.  Subclasses set ``kind`` (the name scenario files
+use) and implement :meth:`value`.
+
+:class:`RangePenalty` is SCONE's per-sample range penalty
+``abs_penalty·E + squared_penalty·E²`` (E = how far a sample is outside [min, max]).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import ClassVar
+
+import numpy as np
+
+_trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy 2 renamed it
+
+__all__ = ["Measure", "RangePenalty", "time_average"]
+
+
+@dataclass
+class RangePenalty:
+    min: float = -math.inf
+    max: float = math.inf
+    abs_penalty: float = 0.0
+    squared_penalty: float = 1.0
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        e = np.maximum(x - self.max, 0.0) + np.maximum(self.min - x, 0.0)
+        return self.abs_penalty * e + self.squared_penalty * e * e
+
+
+def time_average(t: np.ndarray, y: np.ndarray) -> float:
+    """Mean of y over the time its samples span (trapezoid rule); a lone sample is itself."""
+    if y.size == 0:
+        return 0.0
+    if y.size == 1 or t[-1] <= t[0]:
+        return float(y.mean())
+    return float(_trapezoid(y, t) / (t[-1] - t[0]))
+
+
+@dataclass
+class Measure:
+    name: str = ""
+    weight: float = 1.0
+    threshold: float = 0.0
+    start_time: float = 0.0
+    stop_time: float = math.inf
+
+    kind: ClassVar[str] = "Measure"
+    #: True when the measure needs joint reaction loads sampled during the simulation
+    needs_joint_loads: ClassVar[bool] = False
+
+    def __post_init__(self):
+        if not self.name:
+            self.name = self.kind
+        for f in ("weight", "threshold", "start_time", "stop_time"):
+            v = getattr(self, f)
+            if not isinstance(v, (int, float)) or math.isnan(v):
+                raise ValueError(f"measure {self.name!r}: {f} must be a number, got {v!r}")
+        if self.stop_time < self.start_time:
+            raise ValueError(f"measure {self.name!r}: stop_time {self.stop_time} < "
+                             f"start_time {self.start_time}")
+
+    def value(self, rec) -> float:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def score(self, value: float) -> float:
+        """The fitness contribution of a raw value."""
+        if not math.isfinite(value):
+            return math.inf
+        return 0.0 if value <= self.threshold else self.weight * value
+
+    def settings(self) -> dict:
+        """The measure's settings (what a scenario file holds), ``type`` first."""
+        out = {"type": self.kind}
+        out.update({f.name: getattr(self, f.name) for f in fields(self)})
+        return out
+
+    # helpers for subclasses
+    def _window(self, rec):
+        return rec.window(self.start_time, min(self.stop_time, rec.duration))

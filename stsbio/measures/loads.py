@@ -1,0 +1,80 @@
+"""Load measures: knee joint load (thesis 3.6) and the ground reaction force limit.
+
+Both are in body weights.  :class:`JointLoad` reads the reaction loads the simulation
+sampled (:attr:`MeasureInput.joint_load`: the load of all applied forces, muscles included,
+that the parent applies to the child, OpenSim's ``calcReactionOnChild``); its value is the
+time-average of SCONE's range penalty on |F| / BW above ``max_bw``.  ``peak`` gives the
+largest |F| / BW, which the study reports.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .base import Measure, RangePenalty, time_average
+
+__all__ = ["JointLoad", "GroundReactionForce"]
+
+
+@dataclass
+class JointLoad(Measure):
+    joints: tuple = ("knee_r", "knee_l")
+    max_bw: float = math.inf
+    abs_penalty: float = 0.0
+    squared_penalty: float = 1.0
+
+    kind = "JointLoad"
+    needs_joint_loads = True
+
+    def __post_init__(self):
+        self.joints = tuple(self.joints)
+        super().__post_init__()
+
+    def load_bw(self, rec) -> tuple[np.ndarray, np.ndarray]:
+        """(times (j,), |F| / BW (j, n_joints)) of the sampled loads in the window."""
+        missing = [j for j in self.joints if j not in rec.joint_load]
+        if missing:
+            raise ValueError(f"measure {self.name!r}: no reaction loads sampled for joints "
+                             f"{missing} (known: {sorted(rec.joint_load)})")
+        t = rec.joint_load_t
+        w = (t >= self.start_time) & (t <= min(self.stop_time, rec.duration))
+        f = np.stack([np.linalg.norm(rec.joint_load[j][w, 3:6], axis=1)
+                      for j in self.joints], axis=1)
+        return t[w], f / rec.body_weight
+
+    def peak(self, rec) -> float:
+        _, f = self.load_bw(rec)
+        return float(f.max()) if f.size else 0.0
+
+    def value(self, rec) -> float:
+        t, f = self.load_bw(rec)
+        pen = RangePenalty(max=self.max_bw, abs_penalty=self.abs_penalty,
+                           squared_penalty=self.squared_penalty)
+        return time_average(t, pen(f).sum(axis=1)) if t.size else 0.0
+
+
+@dataclass
+class GroundReactionForce(Measure):
+    """Vertical ground reaction force (both feet) / BW kept below ``max_bw``."""
+
+    max_bw: float = 1.4
+    abs_penalty: float = 1.0
+    squared_penalty: float = 0.0
+
+    kind = "GroundReactionForce"
+
+    def grf_bw(self, rec) -> np.ndarray:
+        return rec.grf[:, 1] / rec.body_weight
+
+    def peak(self, rec) -> float:
+        w = self._window(rec)
+        g = self.grf_bw(rec)[w]
+        return float(g.max()) if g.size else 0.0
+
+    def value(self, rec) -> float:
+        w = self._window(rec)
+        pen = RangePenalty(max=self.max_bw, abs_penalty=self.abs_penalty,
+                           squared_penalty=self.squared_penalty)
+        return time_average(rec.t[w], pen(self.grf_bw(rec)[w]))

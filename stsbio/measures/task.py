@@ -1,0 +1,91 @@
+"""Task measures: stand up (pelvis height), do not fall (survival), stay in range (DOFs)."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .base import Measure, RangePenalty, time_average
+
+__all__ = ["PelvisHeight", "Survival", "DofRange"]
+
+
+@dataclass
+class PelvisHeight(Measure):
+    """Thesis 3.4's height measure: the pelvis at least ``min_height`` (m) from
+    ``start_time`` on.  Value: the time-average, over [start_time, stop_time], of the
+    shortfall ``max(0, min_height − pelvis height)`` (m); 0 when it stands.  Time the
+    simulation did not reach (it terminated or failed early) counts with the last height
+    reached, so falling early costs as much as staying down."""
+
+    min_height: float = 0.88
+    start_time: float = 1.5
+
+    kind = "PelvisHeight"
+
+    def value(self, rec) -> float:
+        stop = min(self.stop_time, rec.duration)
+        if stop <= self.start_time:
+            return 0.0
+        h = rec.pelvis_height
+        ok = np.isfinite(h)
+        if not ok.any():
+            return self.min_height
+        t, h = rec.t[ok], h[ok]
+        short = np.maximum(self.min_height - h, 0.0)
+        w = (t >= self.start_time) & (t <= stop)
+        reached = rec.end_time
+        if reached < self.start_time:  # never got there: the last shortfall holds
+            return float(short[-1])
+        inside = time_average(t[w], short[w]) if w.sum() > 1 else float(short[-1])
+        covered = min(reached, stop) - self.start_time
+        missing = stop - min(reached, stop)
+        return (inside * covered + short[-1] * missing) / (stop - self.start_time)
+
+
+@dataclass
+class Survival(Measure):
+    """Fraction (0..1) of the planned simulation time not reached: the run fell (the
+    termination rule stopped it) or failed numerically.  0 for a full run."""
+
+    kind = "Survival"
+
+    def value(self, rec) -> float:
+        if rec.duration <= 0:
+            return 0.0
+        if rec.status == "completed":
+            return 0.0
+        return max(0.0, rec.duration - rec.end_time) / rec.duration
+
+
+@dataclass
+class DofRange(Measure):
+    """A coordinate kept within [min_deg, max_deg] (degrees; translations in m): the
+    time-average of SCONE's range penalty on E in degrees."""
+
+    dof: str = ""
+    min_deg: float = -math.inf
+    max_deg: float = math.inf
+    abs_penalty: float = 0.0
+    squared_penalty: float = 1.0
+
+    kind = "DofRange"
+
+    def __post_init__(self):
+        if not self.name:
+            self.name = f"{self.dof}_range"
+        super().__post_init__()
+        if not self.dof:
+            raise ValueError("DofRange needs a dof")
+
+    def value(self, rec) -> float:
+        if self.dof not in rec.model.coordinate_names:
+            raise ValueError(f"measure {self.name!r}: model has no coordinate {self.dof!r}")
+        x = rec.coordinate(self.dof)
+        i = list(rec.model.coordinate_names).index(self.dof)
+        if rec.model.motion_types[i] != "translational":
+            x = np.degrees(x)
+        w = self._window(rec)
+        pen = RangePenalty(self.min_deg, self.max_deg, self.abs_penalty, self.squared_penalty)
+        return time_average(rec.t[w], pen(x[w]))

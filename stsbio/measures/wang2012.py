@@ -1,0 +1,89 @@
+"""Wang et al. (2012) muscle metabolic energy, as SCONE's Wang2012 effort measure.
+
+Per muscle (u excitation, a activation, l̃ = fiber length / l_opt, v fiber velocity in m/s,
+negative when shortening, F muscle force in N, m muscle mass, λ slow-twitch fraction)::
+
+    activation heat    Ȧ = m [40 λ sin(πu/2) + 133 (1 − λ)(1 − cos(πu/2))]
+    maintenance heat   Ṁ = m g(l̃) [74 λ sin(πa/2) + 111 (1 − λ)(1 − cos(πa/2))]
+                        g = 0.5 (l̃ < 0.5), l̃ (l̃ < 1), 3 − 2 l̃ (l̃ < 1.5), 0 otherwise
+    shortening heat    Ṡ = 0.25 F (−v)   when v < 0, else 0
+    mechanical work    Ẇ = F (−v)        when v < 0, else 0
+
+with m = F_max / σ · ρ · l_opt (σ = 0.25 MPa specific tension, ρ = 1059.7 kg/m³).  The
+whole-body rate adds the basal rate 1.51 W/kg · body mass.  F is the muscle's force along
+its tendon (SCONE's muscle force); the work term uses it too.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .base import Measure, _trapezoid
+
+__all__ = ["Wang2012", "wang2012_rates", "muscle_mass", "SPECIFIC_TENSION", "MUSCLE_DENSITY",
+           "BASAL_RATE"]
+
+SPECIFIC_TENSION = 0.25e6   # Pa
+MUSCLE_DENSITY = 1059.7     # kg/m^3
+BASAL_RATE = 1.51           # W/kg
+
+
+def muscle_mass(max_isometric_force, optimal_fiber_length) -> np.ndarray:
+    """Muscle mass (kg) from F_max (N) and l_opt (m)."""
+    return (np.asarray(max_isometric_force, float) / SPECIFIC_TENSION * MUSCLE_DENSITY
+            * np.asarray(optimal_fiber_length, float))
+
+
+def wang2012_rates(excitation, activation, norm_fiber_length, fiber_velocity, force,
+                   mass, slow_twitch=0.5) -> dict[str, np.ndarray]:
+    """The four heat/work rates (W), arrays broadcast over (time, muscle)."""
+    u = np.clip(excitation, 0.0, 1.0)
+    a = np.clip(activation, 0.0, 1.0)
+    lam = np.asarray(slow_twitch, float)
+    ln = np.asarray(norm_fiber_length, float)
+    g = np.where(ln < 0.5, 0.5, np.where(ln < 1.0, ln, np.where(ln < 1.5, 3.0 - 2.0 * ln,
+                                                                 0.0)))
+    h = np.pi / 2
+    act = mass * (40.0 * lam * np.sin(h * u) + 133.0 * (1 - lam) * (1 - np.cos(h * u)))
+    main = mass * g * (74.0 * lam * np.sin(h * a) + 111.0 * (1 - lam) * (1 - np.cos(h * a)))
+    short = np.where(fiber_velocity < 0, -0.25 * force * fiber_velocity, 0.0)
+    work = np.where(fiber_velocity < 0, -force * fiber_velocity, 0.0)
+    return {"activation": act, "maintenance": main, "shortening": short, "work": work}
+
+
+@dataclass
+class Wang2012(Measure):
+    """Metabolic energy (J) over [start_time, stop_time] (basal included unless
+    ``include_basal`` is false); ``per_kg`` divides by the body mass."""
+
+    slow_twitch: float = 0.5
+    include_basal: bool = True
+    per_kg: bool = False
+
+    kind = "Wang2012"
+
+    def breakdown(self, rec) -> dict[str, float]:
+        """Energy (J) of each term and the total, over the window."""
+        w = self._window(rec)
+        t = rec.t[w]
+        mus = rec.model.spec.muscles()
+        mass = muscle_mass([mm.max_isometric_force for mm in mus],
+                           [mm.optimal_fiber_length for mm in mus])
+        lopt = np.array([mm.optimal_fiber_length for mm in mus])
+        rates = wang2012_rates(rec.excitation[w], rec.activation[w],
+                               rec.fiber_length[w] / lopt, rec.fiber_velocity[w],
+                               rec.force[w], mass, self.slow_twitch)
+        out = {k: _integral(t, r.sum(axis=1)) for k, r in rates.items()}
+        out["basal"] = (BASAL_RATE * rec.body_mass * (t[-1] - t[0])
+                        if self.include_basal and t.size > 1 else 0.0)
+        out["total"] = sum(out.values())
+        return out
+
+    def value(self, rec) -> float:
+        e = self.breakdown(rec)["total"]
+        return e / rec.body_mass if self.per_kg else e
+
+
+def _integral(t: np.ndarray, y: np.ndarray) -> float:
+    return float(_trapezoid(y, t)) if t.size > 1 else 0.0

@@ -1,0 +1,185 @@
+"""The objective of a scenario: parameters -> simulation -> measures -> fitness.
+
+:class:`SimulationObjective` is what CMA-ES evaluates: ``objective(x) -> (fitness,
+measures)`` with ``x`` the free parameters (those with std > 0, in template order).  It is
+small and picklable (it carries the scenario, not the model); each process builds the model
+and controller once, on first use, and reuses them for every candidate.
+
+:meth:`SimulationObjective.evaluate` runs one full parameter set and returns an
+:class:`Evaluation` (fitness, each measure's value and contribution, the trajectory,
+whether the run stopped early) — what ``stsbio evaluate`` prints and the results folder's
+best trajectory comes from.
+
+Termination (thesis 3.4): the run stops when the mass centre is below
+``[simulation] fall_height`` after ``fall_after`` s (checked every 10 ms).  A run that
+stops early, falls or fails numerically is still scored: its measures read what was
+simulated (the ``Survival`` and ``PelvisHeight`` measures make an early end costly).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from .spec import Scenario
+
+__all__ = ["SimulationObjective", "Evaluation"]
+
+_CHECK_EVERY = 10  # steps between termination checks
+
+
+@dataclass
+class Evaluation:
+    fitness: float
+    values: dict            # measure name -> raw value
+    scores: dict            # measure name -> weighted contribution
+    status: str
+    message: str
+    end_time: float
+    terminated_early: bool
+    trajectory: object = field(repr=False, default=None)
+    record: object = field(repr=False, default=None)
+    wall_time: float = 0.0
+
+    def to_json(self) -> dict:
+        return {"fitness": self.fitness, "status": self.status, "message": self.message,
+                "end_time": self.end_time, "terminated_early": self.terminated_early,
+                "measures": {k: {"value": self.values[k], "score": self.scores[k]}
+                             for k in self.values},
+                "wall_time": self.wall_time}
+
+
+class SimulationObjective:
+    """``objective(x) -> (fitness, {measure: value})`` for one scenario."""
+
+    def __init__(self, scenario: Scenario):
+        self.scenario = scenario
+        self._setup = None
+
+    def __getstate__(self):
+        return {"scenario": self.scenario}
+
+    def __setstate__(self, state):
+        self.scenario = state["scenario"]
+        self._setup = None
+
+    # ------------------------------------------------------------------ setup
+    @property
+    def setup(self):
+        if self._setup is None:
+            from .setup import build
+            self._setup = build(self.scenario)
+        return self._setup
+
+    @property
+    def template(self):
+        return self.setup.template
+
+    def free_names(self) -> list[str]:
+        t = self.template
+        return [n for n, f in zip(t.names, t.free) if f]
+
+    def full_values(self, x: Union[np.ndarray, Mapping, None]) -> np.ndarray:
+        """All parameter values from free ones (``x``), a name->value map, or None (the
+        template's values)."""
+        t = self.template
+        values = t.value.copy()
+        if x is None:
+            return values
+        if isinstance(x, Mapping):
+            for k, v in x.items():
+                if k in t:
+                    values[t.index(k)] = v
+            return values
+        x = np.asarray(x, dtype=float)
+        if x.shape != (t.n_free,):
+            raise ValueError(f"expected {t.n_free} free parameters, got shape {x.shape}")
+        values[t.free] = x
+        return values
+
+    # --------------------------------------------------------------- evaluation
+    def __call__(self, x) -> tuple[float, dict]:
+        ev = self.evaluate(x, keep_trajectory=False)
+        out = dict(ev.values)
+        out["end_time"] = ev.end_time
+        return ev.fitness, out
+
+    def evaluate(self, x=None, keep_trajectory: bool = True) -> Evaluation:
+        """Simulate parameters ``x`` (see :meth:`full_values`) and score them."""
+        import time
+        from ..control import ReflexController
+        from ..control.closed_loop import ReflexControls
+        from ..measures import MeasureInput
+        from ..simulation import simulate
+        wall0 = time.perf_counter()
+        s = self.setup
+        sim = self.scenario["simulation"]
+        names = s.template.names
+        params = dict(zip(names, self.full_values(x)))
+        controls = ReflexControls(s.model, ReflexController(s.layout, params))
+        state = s.initial_state()
+        sampler = _JointLoads(s.model, sim["joint_load_every"]) \
+            if any(m.needs_joint_loads for m in s.measures) else None
+        fall_h, fall_t = sim["fall_height"], sim["fall_after"]
+        com = np.empty(3)
+        counter = [0]
+
+        def terminate(t, view):
+            counter[0] += 1
+            if sampler is not None:
+                sampler(t, view)
+            if counter[0] % _CHECK_EVERY or t < fall_t:
+                return False
+            s.model._sys.center_of_mass(view.q, com)
+            if com[1] < fall_h:
+                return f"fell: COM {com[1]:.3f} m < {fall_h} m at t={t:.3f} s"
+            return False
+
+        res = simulate(s.model, state, sim["duration"], dt=sim["dt"], controls=controls,
+                       terminate=terminate, record_every=sim["record_every"])
+        rec = MeasureInput.from_result(s.model, res, sim["duration"],
+                                       *(sampler.result() if sampler else (None, None)))
+        values, scores = {}, {}
+        for m in s.measures:
+            v = float(m.value(rec))
+            values[m.name] = v
+            scores[m.name] = m.score(v)
+        fitness = float(sum(scores.values()))
+        if not math.isfinite(fitness):
+            fitness = math.inf
+        status = str(res.status)
+        return Evaluation(fitness, values, scores, status, res.message, rec.end_time,
+                          rec.end_time < sim["duration"] - 0.5 * sim["dt"],
+                          res.trajectory if keep_trajectory else None,
+                          rec if keep_trajectory else None, time.perf_counter() - wall0)
+
+
+class _JointLoads:
+    """Samples the integrator's joint reaction loads every ``every`` steps."""
+
+    def __init__(self, model, every: int):
+        self.every = max(1, int(every))
+        self.t: list[float] = []
+        self.rows: list[np.ndarray] = []
+        self.k = 0
+        self.names: Optional[Sequence[str]] = None
+
+    def __call__(self, t, view):
+        self.k += 1
+        if self.k % self.every:
+            return
+        integ = view.integrator
+        if not hasattr(integ, "joint_reactions"):
+            raise RuntimeError("this stsbio build has no Integrator.joint_reactions "
+                               "(needed by the JointLoad measure)")
+        self.names = integ.joint_names
+        self.t.append(t)
+        self.rows.append(np.array(integ.joint_reactions(), copy=True))
+
+    def result(self):
+        if not self.rows:
+            return {}, np.zeros(0)
+        arr = np.stack(self.rows)
+        return ({n: arr[:, i, :] for i, n in enumerate(self.names)}, np.array(self.t))

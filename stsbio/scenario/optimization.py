@@ -1,0 +1,137 @@
+"""Optimize a scenario's controller with CMA-ES: one run or several seeds as a batch.
+
+``optimize_scenario(scenario, out_dir, seeds=(1,), ...)`` wires a
+:class:`~stsbio.scenario.SimulationObjective` to :mod:`stsbio.optimize` (checkpoints every
+generation, ``resume`` after an interruption, a .par at each new best).  Each run's folder
+also gets:
+
+* ``scenario.toml`` — the scenario as run (its ``init`` .par copied beside it as
+  ``init.par``), so ``stsbio evaluate <folder>/scenario.toml --par <best>.par`` replays it;
+* ``best.sto`` — the best candidate's trajectory at 100 Hz (coordinates in degrees, as
+  OpenSim writes motions), and ``best_measures.json`` — its measure breakdown.
+
+The best trajectory is re-simulated in the main process when a new best appears (at most
+once every ``best_every`` seconds) and once more at the end, so it always matches the last
+``.par``.
+"""
+from __future__ import annotations
+
+import json
+import shutil
+import time
+from pathlib import Path
+from typing import Optional, Sequence, Union
+
+import numpy as np
+
+from ..atomic import atomic_write_text
+from .objective import SimulationObjective
+from .spec import Scenario
+
+__all__ = ["optimize_scenario", "write_best", "prepare_folder", "compact"]
+
+#: rows per second of the trajectories a results folder keeps (SCONE writes 100 Hz)
+COMPACT_RATE = 100.0
+
+
+def compact(trajectory, rate: float = COMPACT_RATE):
+    """A copy of ``trajectory`` at about ``rate`` rows per second (last row kept)."""
+    from ..simulation.trajectory import Trajectory
+    t = trajectory.time
+    if t.size < 3:
+        return trajectory.copy()
+    step = max(1, int(round(1.0 / (rate * float(np.median(np.diff(t)))))))
+    rows = np.unique(np.r_[np.arange(0, t.size, step), t.size - 1])
+    data = trajectory.to_numpy()[rows]
+    return Trajectory(trajectory.channels, data, rotational=trajectory.rotational,
+                      name=trajectory.name, groups=trajectory.groups)
+
+
+def prepare_folder(scenario: Scenario, folder: Path) -> None:
+    """Write ``scenario.toml`` (and ``init.par``) into a run folder."""
+    folder.mkdir(parents=True, exist_ok=True)
+    sc = scenario
+    init = scenario.path(scenario["controller"]["init"])
+    if init is not None:
+        shutil.copyfile(init, folder / "init.par.tmp")
+        (folder / "init.par.tmp").replace(folder / "init.par")
+        sc = scenario.with_changes(controller={"init": "init.par"})
+    model = scenario["model"]["file"]
+    local = scenario.path(model)
+    if local is not None and local.exists():
+        sc = sc.with_changes(model={"file": str(local.resolve())})
+    atomic_write_text(folder / "scenario.toml", sc.to_toml())
+
+
+def write_best(objective: SimulationObjective, x, folder: Path, generation: int) -> dict:
+    """Re-simulate ``x`` and write ``best.sto`` and ``best_measures.json`` into ``folder``."""
+    ev = objective.evaluate(x)
+    compact(ev.trajectory).write_sto(folder / "best.sto", in_degrees=True)
+    info = dict(ev.to_json(), generation=generation)
+    atomic_write_text(folder / "best_measures.json", json.dumps(info, indent=2) + "\n")
+    return info
+
+
+class _BestWriter:
+    def __init__(self, objective: SimulationObjective, every: float):
+        self.objective, self.every = objective, every
+        self.last: dict = {}
+        self.pending: dict = {}
+
+    def __call__(self, x, fitness, measures, generation, folder):
+        if folder is None:
+            return
+        key = str(folder)
+        self.pending[key] = (np.array(x), generation, Path(folder))
+        if time.monotonic() - self.last.get(key, -1e9) >= self.every:
+            self.flush(key)
+
+    def flush(self, key=None):
+        for k in ([key] if key else list(self.pending)):
+            if k in self.pending:
+                x, g, folder = self.pending.pop(k)
+                write_best(self.objective, x, folder, g)
+                self.last[k] = time.monotonic()
+
+
+def optimize_scenario(scenario: Scenario, out_dir: Union[str, Path, None],
+                      seeds: Sequence[int] = (1,), *, evaluator=None, workers=None,
+                      resume: bool = False, overwrite: bool = False,
+                      max_generations: Optional[int] = None, progress: bool = True,
+                      best_every: float = 60.0):
+    """Optimize; returns an :class:`~stsbio.optimize.OptimizationResult` (one seed) or a
+    :class:`~stsbio.optimize.BatchResult` (several)."""
+    from ..optimize import CMAESSettings, make_evaluator, optimize, run_batch
+    opt = scenario["optimizer"]
+    objective = SimulationObjective(scenario)
+    t = objective.template
+    free = t.free
+    settings = CMAESSettings(
+        popsize=opt["popsize"], sigma=opt["sigma"], seed=int(seeds[0]),
+        max_generations=max_generations or opt["max_generations"],
+        min_progress=opt["min_progress"], min_progress_window=opt["min_progress_window"],
+        max_errors=opt["max_errors"])
+    kind = evaluator or opt["evaluator"]
+    n_workers = workers or opt["workers"]
+    ev = make_evaluator(kind, **({"max_workers": n_workers} if kind in (None, "process")
+                                 and n_workers else {}))
+    root = Path(out_dir) if out_dir is not None else None
+    writer = _BestWriter(objective, best_every)
+    common = dict(lower=t.min[free], upper=t.max[free], names=objective.free_names(),
+                  settings=settings, evaluator=ev, resume=resume, overwrite=overwrite,
+                  on_new_best=writer, progress=progress)
+    try:
+        if len(seeds) == 1:
+            if root is not None:
+                prepare_folder(scenario, root)
+            result = optimize(objective, t.mean[free], t.std[free], out_dir=root, **common)
+        else:
+            if root is not None:
+                for s in seeds:
+                    prepare_folder(scenario, root / f"seed_{s}")
+            result = run_batch(objective, t.mean[free], t.std[free], seeds=list(seeds),
+                               out_dir=root, **common)
+        writer.flush()
+        return result
+    finally:
+        ev.close()

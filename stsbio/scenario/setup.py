@@ -1,0 +1,116 @@
+"""From a Scenario to the things a simulation needs: model, initial state, controller.
+
+``build(scenario)`` returns a :class:`Setup`: the compiled model with the chair, the seated
+initial state, the controller layout, its parameter template (with the scenario's ``init``
+.par applied) and the measures.  Building takes a fraction of a second; an objective builds
+it once per worker process.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+
+from ..errors import StsbioError
+from .spec import Scenario, ScenarioError
+
+__all__ = ["Setup", "build", "model_path", "controller_layout"]
+
+#: torso dofs that get a PD motor when the model has a CoordinateActuator on them
+TORSO_DOFS = ("lumbar_extension", "thorax_extension")
+
+
+@dataclass
+class Setup:
+    scenario: Scenario
+    model: object
+    initial_q: dict
+    layout: object
+    template: object          # ParameterSet: names, priors and initial values
+    measures: list
+
+    def initial_state(self):
+        st = self.model.make_state()
+        for k, v in self.initial_q.items():
+            st.set_coordinate(k, v)
+        return st
+
+
+def model_path(scenario: Scenario) -> Path:
+    from ..models import resolve_model_path
+    value = scenario["model"]["file"]
+    local = scenario.path(value)
+    if local is not None and local.exists():
+        return local
+    try:
+        return resolve_model_path(value)
+    except FileNotFoundError as err:
+        raise ScenarioError(f"{scenario.source or '<scenario>'}: [model] file: {err}") from None
+
+
+def _chair(scenario: Scenario):
+    from ..chair import Chair
+    c = scenario["chair"]
+    kw = {k: c[k] for k in ("seat_height", "armrests", "armrest_height", "armrest_x",
+                            "armrest_z") if c[k] is not None}
+    return Chair.named(c["seat"], **kw)
+
+
+def controller_layout(scenario: Scenario, model):
+    from ..control import H1120_GAINS, THESIS_GAINS, ControllerLayout
+    c = scenario["controller"]
+    have = {getattr(f, "coordinate", None) for f in model.spec.forces
+            if type(f).__name__ == "CoordinateActuatorSpec"}
+    motors = c["motor_dofs"] if c["motor_dofs"] is not None else [
+        d for d in TORSO_DOFS if d in have]
+    chains = None
+    if c["motor_feedback"] == "body":
+        # the body's global (sagittal) orientation: pelvis tilt plus the joints below it
+        coords = list(model.coordinate_names)
+        chain = [d for d in ("pelvis_tilt",) + TORSO_DOFS if d in coords]
+        chains = {d: tuple(chain[:chain.index(d) + 1]) for d in motors if d in chain}
+    try:
+        return ControllerLayout(
+            muscles=model.muscle_names, dof_names=model.coordinate_names,
+            motor_dofs=motors, symmetric=c["symmetric"], control_step=c["control_step"],
+            gains=THESIS_GAINS if c["gains"] == "thesis" else H1120_GAINS,
+            priors=c["priors"] or None, motor_chains=chains)
+    except ValueError as err:
+        raise ScenarioError(f"{scenario.source or '<scenario>'}: [controller]: {err}") from None
+
+
+def _template(scenario: Scenario, layout):
+    from ..control import ParameterSet, ReflexController
+    t = ReflexController.parameter_template(layout)
+    c = scenario["controller"]
+    init = scenario.path(c["init"])
+    if init is not None:
+        if not init.exists():
+            raise ScenarioError(f"{scenario.source or '<scenario>'}: [controller] init: "
+                                f"{init}: no such file")
+        t.apply_init(ParameterSet.read_par(init), use_std=c["use_init_std"],
+                     std_factor=c["init_std_factor"], std_offset=c["init_std_offset"])
+    return t
+
+
+def build(scenario: Scenario) -> Setup:
+    from ..chair import add_environment
+    from ..compile import compile_model
+    from ..measures import make_measure
+    from ..osim import read_osim
+    from ..poses import seated_pose
+    spec = read_osim(str(model_path(scenario)))
+    chair = _chair(scenario)
+    spec = add_environment(spec, chair)
+    model = compile_model(spec)
+    p = scenario["pose"]
+    seat = p["seat"] or scenario["chair"]["seat"]
+    try:
+        q0 = seated_pose(spec, p["strategy"], seat, chair=chair)
+    except (ValueError, StsbioError) as err:
+        raise ScenarioError(f"{scenario.source or '<scenario>'}: [pose]: {err}") from None
+    layout = controller_layout(scenario, model)
+    return Setup(scenario, model, q0, layout, _template(scenario, layout),
+                 [make_measure(m) for m in scenario.measures])

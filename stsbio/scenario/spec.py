@@ -1,0 +1,220 @@
+"""Scenario files: what one predictive simulation (and its optimization) is made of.
+
+A scenario is a TOML file (or the same structure as a dict, for scripted batches)::
+
+    name = "H1120_normal"
+    [model]
+    file = "H1120_planar"            # a shipped model name, or a path relative to this file
+    [chair]
+    seat = "normal"                  # "normal" | "low"; or seat_height = 0.514 (m)
+    armrests = false
+    [pose]
+    strategy = "AC"                  # AC | AS | AP | TP (seated initial pose)
+    [simulation]
+    duration = 3.0                   # s
+    dt = 0.001                       # s
+    fall_height = 0.8                # stop when the COM is below this (m) ...
+    fall_after = 1.5                 # ... after this time (s)
+    [controller]
+    gains = "thesis"                 # "thesis" (KL, KF; 1033 parameters in 3-D) | "H1120"
+    symmetric = false
+    motor_feedback = "joint"         # torso PD on the joint angle | "body" (global)
+    init = "init/start.par"          # initial mean/std (SCONE .par), relative to this file
+    use_init_std = true
+    init_std_factor = 1.0
+    [[measures]]
+    type = "PelvisHeight"
+    weight = 10
+    [optimizer]
+    popsize = 10
+    sigma = 1.0
+    max_generations = 1000
+
+Every key is checked; an unknown or mistyped key is an error that names the file and the
+key (TOML gives no line numbers for values, the key path is what locates them).
+"""
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Optional, Union
+
+from ..errors import StsbioError
+
+__all__ = ["ScenarioError", "Scenario", "load_scenario", "DEFAULTS"]
+
+
+class ScenarioError(StsbioError, ValueError):
+    """A malformed scenario; names the file and the key."""
+
+
+DEFAULTS: Mapping[str, Mapping[str, Any]] = {
+    "model": {"file": None},
+    "chair": {"seat": "normal", "seat_height": None, "armrests": None,
+              "armrest_height": None, "armrest_x": None, "armrest_z": None},
+    "pose": {"strategy": "AC", "seat": None},
+    "simulation": {"duration": 3.0, "dt": 0.001, "fall_height": 0.8, "fall_after": 1.5,
+                   "joint_load_every": 10, "record_every": 1},
+    "controller": {"gains": "thesis", "symmetric": False, "motor_feedback": "joint",
+                   "motor_dofs": None, "init": None, "use_init_std": True,
+                   "init_std_factor": 1.0, "init_std_offset": 0.0, "control_step": 0.001,
+                   "priors": {}},
+    "optimizer": {"popsize": 10, "sigma": 1.0, "seed": 1, "max_generations": 1000,
+                  "min_progress": 1e-4, "min_progress_window": 500, "max_errors": None,
+                  "evaluator": "process", "workers": None},
+}
+_TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": float,
+          "joint_load_every": int, "record_every": int, "symmetric": bool,
+          "use_init_std": bool, "init_std_factor": float, "init_std_offset": float,
+          "control_step": float, "popsize": int, "sigma": float, "seed": int,
+          "max_generations": int, "min_progress": float, "min_progress_window": int}
+
+
+@dataclass
+class Scenario:
+    """A checked scenario.  ``base_dir`` resolves relative paths (the file's folder)."""
+
+    name: str
+    sections: dict
+    measures: list
+    source: Optional[Path] = None
+    base_dir: Path = field(default_factory=Path.cwd)
+
+    def __getitem__(self, section: str) -> dict:
+        return self.sections[section]
+
+    def path(self, value: Optional[str]) -> Optional[Path]:
+        """A path from the scenario, relative to its folder (None stays None)."""
+        if value is None:
+            return None
+        p = Path(value)
+        return p if p.is_absolute() else self.base_dir / p
+
+    def with_changes(self, **sections) -> "Scenario":
+        """A copy with some settings replaced: ``with_changes(chair={"seat": "low"})``."""
+        raw = self.to_dict()
+        for sec, values in sections.items():
+            if sec == "measures":
+                raw["measures"] = list(values)
+            elif sec == "name":
+                raw["name"] = values
+            else:
+                raw.setdefault(sec, {}).update(values)
+        return from_dict(raw, where=str(self.source or "<scenario>"), base_dir=self.base_dir,
+                         source=self.source)
+
+    def to_dict(self) -> dict:
+        out = {"name": self.name}
+        out.update(copy.deepcopy(self.sections))
+        out["measures"] = [dict(m) for m in self.measures]
+        return out
+
+    def to_toml(self) -> str:
+        """The scenario as TOML text (what a results folder stores)."""
+        lines = [f"name = {_toml_value(self.name)}"]
+        for sec, values in self.sections.items():
+            lines += ["", f"[{sec}]"]
+            for k, v in values.items():
+                if v is None:
+                    continue
+                if isinstance(v, Mapping):
+                    if v:
+                        inner = ", ".join(f"{_key(kk)} = {_toml_value(vv)}" for kk, vv in v.items())
+                        lines.append(f"{k} = {{ {inner} }}")
+                    continue
+                lines.append(f"{k} = {_toml_value(v)}")
+        for m in self.measures:
+            lines += ["", "[[measures]]"]
+            lines += [f"{k} = {_toml_value(v)}" for k, v in m.items()]
+        return "\n".join(lines) + "\n"
+
+
+def _key(k: str) -> str:
+    return k if k.replace("_", "").replace("-", "").isalnum() else f'"{k}"'
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int,)):
+        return str(v)
+    if isinstance(v, float):
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    s = str(v).replace("\\", "\\\\").replace('"', '\\"')
+    return f'"{s}"'
+
+
+def load_scenario(path: Union[str, Path]) -> Scenario:
+    """Read and check a scenario TOML file."""
+    try:
+        import tomllib
+    except ImportError:  # Python 3.10
+        import tomli as tomllib
+    path = Path(path)
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise FileNotFoundError(f"{path}: no such scenario file") from None
+    except tomllib.TOMLDecodeError as err:
+        raise ScenarioError(f"{path}: not valid TOML: {err}") from None
+    return from_dict(raw, where=str(path), base_dir=path.resolve().parent, source=path)
+
+
+def from_dict(raw: Mapping, where: str = "<scenario>", base_dir: Optional[Path] = None,
+              source: Optional[Path] = None) -> Scenario:
+    """Check a scenario given as a dict (the structure of the TOML file)."""
+    from ..measures import make_measure
+    raw = dict(raw)
+    name = raw.pop("name", None) or (source.stem if source else "scenario")
+    measures = raw.pop("measures", [])
+    sections = {}
+    for sec, defaults in DEFAULTS.items():
+        given = raw.pop(sec, {})
+        if not isinstance(given, Mapping):
+            raise ScenarioError(f"{where}: [{sec}] must be a table")
+        unknown = sorted(set(given) - set(defaults))
+        if unknown:
+            raise ScenarioError(f"{where}: [{sec}] unknown key(s) {unknown}; known: "
+                                f"{sorted(defaults)}")
+        values = copy.deepcopy(dict(defaults))
+        for k, v in given.items():
+            want = _TYPES.get(k)
+            if want is float and isinstance(v, int) and not isinstance(v, bool):
+                v = float(v)
+            if want is not None and not isinstance(v, want) or \
+                    (want is int and isinstance(v, bool)):
+                raise ScenarioError(f"{where}: [{sec}] {k} = {v!r}: expected "
+                                    f"{want.__name__}")
+            values[k] = v
+        sections[sec] = values
+    if raw:
+        raise ScenarioError(f"{where}: unknown top-level key(s) {sorted(raw)}; known: name, "
+                            f"measures, {', '.join(DEFAULTS)}")
+    if sections["model"]["file"] is None:
+        raise ScenarioError(f"{where}: [model] file is required")
+    if not isinstance(measures, list) or not measures:
+        raise ScenarioError(f"{where}: at least one [[measures]] table is required")
+    for i, m in enumerate(measures):
+        try:
+            make_measure(m)
+        except (TypeError, ValueError) as err:
+            raise ScenarioError(f"{where}: [[measures]] #{i + 1}: {err}") from None
+    sim = sections["simulation"]
+    for k in ("duration", "dt"):
+        if not sim[k] > 0:
+            raise ScenarioError(f"{where}: [simulation] {k} must be > 0, got {sim[k]}")
+    c = sections["controller"]
+    if c["gains"] not in ("thesis", "H1120"):
+        raise ScenarioError(f"{where}: [controller] gains = {c['gains']!r}: expected "
+                            "'thesis' or 'H1120'")
+    if c["motor_feedback"] not in ("joint", "body"):
+        raise ScenarioError(f"{where}: [controller] motor_feedback = "
+                            f"{c['motor_feedback']!r}: expected 'joint' or 'body'")
+    return Scenario(str(name), sections, [dict(m) for m in measures], source,
+                    base_dir or Path.cwd())

@@ -1,0 +1,141 @@
+"""Objective measures on hand-made inputs whose values are known."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from stsbio.measures import (CubedMuscleActivation, DofRange, GroundReactionForce, JointLoad,
+                             MeasureInput, MotorTorque, PelvisHeight, RangePenalty, Survival,
+                             make_measure)
+
+
+@pytest.fixture(scope="module")
+def model():
+    from stsbio.compile import compile_model
+    from stsbio.models import resolve_model_path
+    from stsbio.osim import read_osim
+    return compile_model(read_osim(str(resolve_model_path("H1120_planar"))))
+
+
+def make_rec(model, t, q=None, status="completed", duration=None, **arrays):
+    k, m = t.size, model.n_muscles
+    n = model.n_coordinates
+    z = np.zeros((k, m))
+    base = dict(excitation=z, activation=z, fiber_length=z + 0.1, force=z,
+                motor_torque=np.zeros((k, 2)), contact={})
+    base.update(arrays)
+    return MeasureInput(model=model, t=t, q=np.zeros((k, n)) if q is None else q,
+                        u=np.zeros((k, n)), duration=t[-1] if duration is None else duration,
+                        status=status, **base)
+
+
+def pelvis_com_height(model, ty):
+    """Pelvis mass-centre height when every coordinate but pelvis_ty is 0."""
+    mc = model.spec.body("pelvis").mass_center
+    return ty + mc[1]
+
+
+def test_range_penalty_abs_and_squared():
+    p = RangePenalty(-1.0, 2.0, abs_penalty=3.0, squared_penalty=0.5)
+    assert np.allclose(p(np.array([-3.0, 0.0, 2.0, 4.0])), [3 * 2 + 0.5 * 4, 0, 0, 6 + 2])
+
+
+def test_pelvis_height_zero_when_standing_and_shortfall_when_not(model):
+    t = np.linspace(0, 3, 301)
+    q = np.zeros((t.size, model.n_coordinates))
+    ity = model.coordinate("pelvis_ty")
+    offset = pelvis_com_height(model, 0.0)
+    q[:, ity] = 0.95 - offset                      # pelvis COM at 0.95 m
+    assert PelvisHeight().value(make_rec(model, t, q)) == pytest.approx(0.0)
+    q[:, ity] = 0.80 - offset                      # 8 cm short the whole time
+    rec = make_rec(model, t, q)
+    assert np.allclose(rec.pelvis_height, 0.80)
+    assert PelvisHeight(min_height=0.88).value(rec) == pytest.approx(0.08, rel=1e-9)
+    # standing only from 2.25 s on: short 8 cm for half of [1.5, 3]
+    q[t >= 2.25, ity] = 0.95 - offset
+    assert PelvisHeight().value(make_rec(model, t, q)) == pytest.approx(0.04, abs=1e-3)
+
+
+def test_pelvis_height_counts_time_not_reached_with_the_last_height(model):
+    t = np.linspace(0, 2.0, 201)                   # stopped at 2 s of a 3 s run
+    q = np.zeros((t.size, model.n_coordinates))
+    q[:, model.coordinate("pelvis_ty")] = 0.78 - pelvis_com_height(model, 0.0)
+    rec = make_rec(model, t, q, status="terminated", duration=3.0)
+    assert PelvisHeight().value(rec) == pytest.approx(0.10, rel=1e-6)
+    assert Survival().value(rec) == pytest.approx(1.0 / 3.0)
+    assert Survival().value(make_rec(model, np.linspace(0, 3, 31))) == 0.0
+
+
+def test_dof_range_in_degrees_and_time_window(model):
+    t = np.linspace(0, 2, 201)
+    q = np.zeros((t.size, model.n_coordinates))
+    q[:, model.coordinate("lumbar_extension")] = np.radians(40.0)   # 10 deg above 30
+    m = DofRange(dof="lumbar_extension", min_deg=-50, max_deg=30, weight=0.1)
+    assert m.value(make_rec(model, t, q)) == pytest.approx(100.0)
+    assert m.score(100.0) == pytest.approx(10.0)
+    q[t < 1.0, model.coordinate("lumbar_extension")] = 0.0
+    late = DofRange(dof="lumbar_extension", max_deg=30, start_time=1.0)
+    assert late.value(make_rec(model, t, q)) == pytest.approx(100.0)
+    with pytest.raises(ValueError, match="no coordinate"):
+        DofRange(dof="elbow").value(make_rec(model, t, q))
+
+
+def test_threshold_zeroes_small_values():
+    m = DofRange(dof="x", weight=2.0, threshold=0.5)
+    assert m.score(0.4) == 0.0 and m.score(0.6) == pytest.approx(1.2)
+    assert m.score(math.nan) == math.inf
+
+
+def test_effort_measures(model):
+    t = np.linspace(0, 1, 101)
+    a = np.full((t.size, model.n_muscles), 0.5)
+    a[:, 0] = 1.0
+    tau = np.tile([10.0, -20.0], (t.size, 1))
+    rec = make_rec(model, t, activation=a, motor_torque=tau)
+    m = model.n_muscles
+    assert CubedMuscleActivation().value(rec) == pytest.approx((1 + (m - 1) * 0.125) / m)
+    assert MotorTorque(order=2).value(rec) == pytest.approx(500.0)
+    assert MotorTorque(order=1).value(rec) == pytest.approx(30.0)
+
+
+def test_ground_reaction_force_limit_in_body_weights(model):
+    t = np.linspace(0, 2, 201)
+    rec = make_rec(model, t)
+    bw = rec.body_weight
+    f = np.zeros((t.size, 3))
+    f[:, 1] = 0.8 * bw                                 # two feet: 1.6 BW in all
+    rec.contact = {"ground_r": f, "ground_l": f.copy(), "seat": f * 10}
+    m = GroundReactionForce(max_bw=1.4)
+    assert m.peak(rec) == pytest.approx(1.6)
+    assert m.value(rec) == pytest.approx(0.2)
+
+
+def test_joint_load_from_sampled_reactions(model):
+    t = np.linspace(0, 3, 301)
+    rec = make_rec(model, t)
+    bw = rec.body_weight
+    load = np.zeros((t.size, 6))
+    load[:, 4] = -3.0 * bw * np.sin(np.pi * t / 3) ** 2   # up to 3 BW compression
+    rec.joint_load = {"knee_r": load, "knee_l": load * 0.5}
+    rec.joint_load_t = t
+    m = JointLoad(joints=("knee_r", "knee_l"), max_bw=2.0, squared_penalty=1.0)
+    assert m.peak(rec) == pytest.approx(3.0, rel=1e-4)
+    v = m.value(rec)
+    over = np.maximum(3 * np.sin(np.pi * t / 3) ** 2 - 2, 0) ** 2
+    assert v == pytest.approx(np.trapezoid(over, t) / 3.0, rel=1e-6) and v > 0
+    with pytest.raises(ValueError, match="no reaction loads"):
+        JointLoad(joints=("hip_r",)).value(rec)
+
+
+def test_make_measure_checks_types_and_settings():
+    m = make_measure({"type": "DofRange", "dof": "knee_angle_r", "max_deg": 5})
+    assert isinstance(m, DofRange) and m.name == "knee_angle_r_range"
+    assert m.settings()["type"] == "DofRange"
+    with pytest.raises(ValueError, match="unknown measure type"):
+        make_measure({"type": "Nope"})
+    with pytest.raises(ValueError, match="unknown setting"):
+        make_measure({"type": "PelvisHeight", "height": 0.9})
+    with pytest.raises(ValueError, match="stop_time"):
+        make_measure({"type": "Survival", "start_time": 2, "stop_time": 1})

@@ -1,0 +1,151 @@
+"""Scenario files, the simulation objective and the optimize/evaluate/controller commands."""
+from __future__ import annotations
+
+import json
+import pickle
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from stsbio.scenario import (ScenarioError, SimulationObjective, from_dict, load_scenario,
+                             optimize_scenario)
+
+REPO = Path(__file__).resolve().parents[1]
+PLANAR = REPO / "studies" / "planar" / "H1120_normal.toml"
+
+SHORT = """
+name = "short"
+[model]
+file = "H1120_planar"
+[simulation]
+duration = 0.15
+[controller]
+gains = "H1120"
+symmetric = true
+motor_feedback = "body"
+init = "{init}"
+use_init_std = false
+[[measures]]
+type = "PelvisHeight"
+start_time = 0.0
+weight = 10
+[[measures]]
+type = "CubedMuscleActivation"
+weight = 1
+[[measures]]
+type = "Wang2012"
+weight = 0.001
+[optimizer]
+popsize = 4
+max_generations = 2
+"""
+
+
+@pytest.fixture()
+def short_scenario(tmp_path):
+    init = REPO / "studies" / "planar" / "init" / "H1120_sts_init.par"
+    p = tmp_path / "short.toml"
+    p.write_text(SHORT.format(init=init))
+    return p
+
+
+def test_planar_study_scenario_loads_and_builds():
+    sc = load_scenario(PLANAR)
+    assert sc.name == "H1120_normal" and sc["simulation"]["duration"] == 3.0
+    obj = SimulationObjective(sc)
+    t = obj.template
+    # H1120 gains, symmetric: 249 parameters (the hand count is in test_reflex_controller)
+    assert len(t) == 249 and t.n_free == 249
+    # the initial guess came from the .par (a value no prior has)
+    assert t["P1.duration"] == pytest.approx(0.45279126, rel=1e-6)
+
+
+@pytest.mark.parametrize("text,match", [
+    ("name='x'\n[model]\nfile='H1120_planar'\n[chair]\nseats='low'\n[[measures]]\ntype='Survival'",
+     r"\[chair\] unknown key\(s\) \['seats'\]"),
+    ("name='x'\n[model]\nfile='H1120_planar'\n[simulation]\ndt='fast'\n[[measures]]\ntype='Survival'",
+     r"\[simulation\] dt = 'fast': expected float"),
+    ("name='x'\n[model]\nfile='H1120_planar'", "at least one \\[\\[measures\\]\\]"),
+    ("name='x'\n[model]\nfile='H1120_planar'\n[[measures]]\ntype='Height'",
+     r"\[\[measures\]\] #1: unknown measure type 'Height'"),
+    ("name='x'\n[[measures]]\ntype='Survival'", r"\[model\] file is required"),
+    ("name='x'\n[model]\nfile='H1120_planar'\n[controller]\ngains='mine'\n[[measures]]\ntype='Survival'",
+     "gains = 'mine'"),
+    ("name = \n", "not valid TOML"),
+])
+def test_bad_scenarios_name_the_file_and_key(tmp_path, text, match):
+    p = tmp_path / "bad.toml"
+    p.write_text(text)
+    with pytest.raises(ScenarioError, match=match) as err:
+        load_scenario(p)
+    assert str(p) in str(err.value)
+
+
+def test_toml_round_trip_and_changes(short_scenario):
+    sc = load_scenario(short_scenario)
+    again = from_dict(__import__("tomllib").loads(sc.to_toml()))
+    assert again.sections == sc.sections and again.measures == sc.measures
+    low = sc.with_changes(chair={"seat": "low"}, name="low")
+    assert low["chair"]["seat"] == "low" and low.name == "low" and sc["chair"]["seat"] == "normal"
+
+
+def test_objective_is_deterministic_and_picklable(short_scenario):
+    obj = SimulationObjective(load_scenario(short_scenario))
+    x = obj.template.mean[obj.template.free]
+    f1, m1 = obj(x)
+    clone = pickle.loads(pickle.dumps(obj))
+    assert clone._setup is None                      # the model is rebuilt, not shipped
+    f2, m2 = clone(x)
+    assert f1 == f2 and m1 == m2
+    assert set(m1) >= {"PelvisHeight", "CubedMuscleActivation", "Wang2012", "end_time"}
+    ev = obj.evaluate(x)
+    assert ev.fitness == pytest.approx(f1)
+    assert ev.fitness == pytest.approx(sum(ev.scores.values()))
+    assert not ev.terminated_early and ev.end_time == pytest.approx(0.15)
+    # a different candidate changes the result
+    f3, _ = obj(x * 1.5)
+    assert f3 != f1
+
+
+def test_fall_terminates_and_is_reported(tmp_path, short_scenario):
+    text = short_scenario.read_text().replace("duration = 0.15",
+                                              "duration = 0.3\nfall_height = 5.0\nfall_after = 0.1")
+    p = tmp_path / "fall.toml"
+    p.write_text(text)
+    ev = SimulationObjective(load_scenario(p)).evaluate()
+    assert ev.terminated_early and ev.status == "terminated" and "fell" in ev.message
+    assert 0.1 <= ev.end_time <= 0.12
+
+
+def test_optimize_writes_results_and_best(tmp_path, short_scenario):
+    sc = load_scenario(short_scenario)
+    out = tmp_path / "run"
+    res = optimize_scenario(sc, out, (1,), evaluator="serial", progress=False)
+    assert res.generations == 2 and np.isfinite(res.best_fitness)
+    files = {p.name for p in out.iterdir()}
+    assert {"history.csv", "checkpoint.pkl", "scenario.toml", "init.par", "best.sto",
+            "best_measures.json"} <= files
+    assert any(n.endswith(".par") and n[0].isdigit() for n in files)
+    best = json.loads((out / "best_measures.json").read_text())
+    assert best["fitness"] == pytest.approx(res.best_fitness)
+    # the copied scenario replays the best .par to the same fitness
+    from stsbio.cli import main
+    par = sorted(p for p in out.glob("[0-9]*.par"))[-1]
+    import contextlib, io
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(["evaluate", str(out / "scenario.toml"), "--par", str(par), "--json"]) == 0
+    assert json.loads(buf.getvalue())["fitness"] == pytest.approx(res.best_fitness, rel=1e-9)
+
+
+def test_controller_describe_lists_every_parameter(capsys):
+    from stsbio.cli import main
+    assert main(["controller", "describe", str(PLANAR), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["count"] == len(info["parameters"]) == 249
+    by = {r["name"]: r for r in info["parameters"]}
+    vas = by["P1.VAS.KF"]
+    assert vas["category"] == "monosynaptic" and vas["sensor"] == "F" and vas["delay_ms"] == 20
+    assert by["P1.VAS-HAM.KL"]["delay_ms"] == 20 and by["P1.GAS.KL"]["delay_ms"] == 35
+    assert sum(info["by_category"].values()) == 249
