@@ -14,10 +14,15 @@ What is checked (``stsbio model check MODEL`` prints it, exit 1 on anomalies):
   sit-to-stand (:data:`FUNCTIONAL_RANGE_DEG`, unless ``full_range=True``): straight-line
   paths without wrapping surfaces (H1120's, and gait10dof18musc's) legitimately flip sign
   near the extremes (ILIAC/PSOAS above about 105 deg hip flexion, GAS/HAM above about
-  105 deg knee flexion, PSOAS about the lumbar joint above 45 deg extension).  Anomalies: the sign changes over the range (|r| above 1 mm on both sides),
-  |r| stays below 1 mm (spans the joint without acting on it), or the sign contradicts the
-  muscle's known function (:data:`EXPECTED_SIGN`; OpenSim sign conventions: hip_flexion +
-  flexion, knee_angle + extension, ankle_angle + dorsiflexion).
+  105 deg knee flexion, PSOAS about the lumbar joint above 45 deg extension).  Anomalies:
+  for a coordinate of a muscle's known function (:data:`EXPECTED_SIGN`, in
+  :mod:`stsbio.muscle_functions`; OpenSim signs: hip_flexion/adduction + flexion/adduction,
+  knee_angle + extension, ankle_angle + dorsiflexion, arm_flex/add + flexion/adduction,
+  elbow_flex + flexion) the expected sign holds over less than :data:`MIN_COVERAGE` (90 %)
+  of the samples, or |r| stays below 1 mm; for a muscle the table does not know, the sign
+  changes over the range (|r| above 1 mm on both sides) or |r| stays below 1 mm.  Secondary
+  actions of known muscles (a hip flexor about hip rotation, ...) are reported, not judged:
+  straight-line 3-D paths legitimately change their sign there.
 * **normalized fiber length** l_M/l_opt, rigid-tendon estimate
   l_M = sqrt((L_MT - l_TS)^2 + (l_opt sin alpha_opt)^2) (constant-thickness pennation),
   standing and seated; anomalies below 0.5 or above 1.5.  A compliant tendon under load
@@ -40,38 +45,15 @@ from .spec import (GROUND, ContactForceSpec, ContactSphereSpec, CoordinateLimitF
                    HuntCrossleyForceSpec, ModelSpec, SmoothSphereHalfSpaceForceSpec)
 
 __all__ = ["check_model", "CheckReport", "MomentArmRow", "FiberRow", "ContactRow",
-           "EXPECTED_SIGN", "format_report", "MIN_MOMENT_ARM", "FIBER_RANGE"]
+           "EXPECTED_SIGN", "FUNCTIONAL_RANGE_DEG", "MIN_COVERAGE", "format_report",
+           "MIN_MOMENT_ARM", "FIBER_RANGE"]
 
 MIN_MOMENT_ARM = 1e-3  # m: below this a moment arm counts as zero
 FIBER_RANGE = (0.5, 1.5)
 N_SAMPLES = 13
-# coordinate (without side) -> (min, max) deg: the range a sit-to-stand uses.  Hip: seated
-# flexion up to ~60 deg plus trunk lean; knee: the low seat's ~95 deg flexion; lumbar and
-# thorax: SCONE's STS measures (lumbar -60..0, thorax -15..15) with a margin.
-FUNCTIONAL_RANGE_DEG = {"hip_flexion": (-30.0, 100.0), "knee_angle": (-100.0, 0.0),
-                        "ankle_angle": (-40.0, 30.0), "lumbar_extension": (-60.0, 30.0),
-                        "thorax_extension": (-30.0, 30.0)}
+from .muscle_functions import EXPECTED_SIGN, FUNCTIONAL_RANGE_DEG, MIN_COVERAGE
+from .muscle_functions import ROLE as _ROLE
 
-# muscle group (name without side, lower case) -> {coordinate without side: +1 / -1}
-_HIP_FLEX = {"hip_flexion": +1}
-_HIP_EXT = {"hip_flexion": -1}
-EXPECTED_SIGN: dict[str, dict[str, int]] = {
-    "iliac": _HIP_FLEX, "iliacus": _HIP_FLEX, "psoas": _HIP_FLEX, "iliopsoas": _HIP_FLEX,
-    "gmax": _HIP_EXT, "glut_max": _HIP_EXT,
-    "ham": {"hip_flexion": -1, "knee_angle": -1}, "hamstrings": {"hip_flexion": -1,
-                                                                 "knee_angle": -1},
-    "bfsh": {"knee_angle": -1}, "bifemsh": {"knee_angle": -1},
-    "rf": {"hip_flexion": +1, "knee_angle": +1}, "rect_fem": {"hip_flexion": +1,
-                                                              "knee_angle": +1},
-    "vas": {"knee_angle": +1}, "vasti": {"knee_angle": +1},
-    "gas": {"knee_angle": -1, "ankle_angle": -1}, "gastroc": {"knee_angle": -1,
-                                                              "ankle_angle": -1},
-    "sol": {"ankle_angle": -1}, "soleus": {"ankle_angle": -1},
-    "ta": {"ankle_angle": +1}, "tib_ant": {"ankle_angle": +1},
-}
-_ROLE = {("hip_flexion", 1): "hip flexor", ("hip_flexion", -1): "hip extensor",
-         ("knee_angle", 1): "knee extensor", ("knee_angle", -1): "knee flexor",
-         ("ankle_angle", 1): "dorsiflexor", ("ankle_angle", -1): "plantarflexor"}
 _SIDE = re.compile(r"_(r|l)$")
 _HEAD = re.compile(r"head|top|vertex", re.I)
 
@@ -87,8 +69,9 @@ class MomentArmRow:
     r_min: float  # m
     r_max: float
     consistent: bool
-    expected: Optional[int]  # +1, -1 or None (unknown muscle)
+    expected: Optional[int]  # +1, -1 or None (unknown muscle or secondary action)
     problem: str = ""  # empty when fine
+    coverage: float = float("nan")  # fraction of samples with the expected sign
 
     @property
     def ok(self) -> bool:
@@ -300,27 +283,37 @@ def check_model(model: Union[str, Path, ModelSpec], n_samples: int = N_SAMPLES,
                 rows.append(moment_arms(m, s)[:, ci[c]])
         samples[c] = np.array(rows)  # (n_bg * n_samples, n_muscles)
     for k, name in enumerate(m.muscle_names):
-        exp_table = EXPECTED_SIGN.get(_base(name), {})
+        exp_table = EXPECTED_SIGN.get(_base(name))
         for c in spanned.get(name, []):
             r = samples[c][:, k]
             rmin, rmax = float(r.min()), float(r.max())
             consistent = not (rmin < -MIN_MOMENT_ARM and rmax > MIN_MOMENT_ARM)
-            exp = exp_table.get(_base(c))
-            row = MomentArmRow(name, c, rmin, rmax, consistent, exp)
+            exp = (exp_table or {}).get(_base(c))
+            cover = float(np.mean(exp * r > 0)) if exp else float("nan")
+            row = MomentArmRow(name, c, rmin, rmax, consistent, exp, coverage=cover)
             pts = ", ".join(sorted({p.body for p in spec.muscles()[k].path.points}))
-            if max(abs(rmin), abs(rmax)) < MIN_MOMENT_ARM:
+            if exp_table is not None and exp is None:
+                pass  # a secondary action of a known muscle: reported, not judged
+            elif max(abs(rmin), abs(rmax)) < MIN_MOMENT_ARM:
                 row.problem = (f"{name} spans {c} but its moment arm stays below "
                                f"{MIN_MOMENT_ARM * 1e3:g} mm: check its path points ({pts})")
-            elif not consistent:
+            elif exp is None and not consistent:
                 row.problem = (f"{name} moment arm about {c} changes sign over the range "
                                f"({rmin * 100:+.2f}..{rmax * 100:+.2f} cm): a path point "
                                f"crosses the joint axis; check the points on {pts}")
-            elif exp is not None and (rmax if exp < 0 else -rmin) > MIN_MOMENT_ARM:
+            elif exp is not None and cover < MIN_COVERAGE:
                 role = _ROLE.get((_base(c), exp), "")
                 got = _ROLE.get((_base(c), -exp), "the opposite")
-                row.problem = (f"{name} is a {role} but acts as a {got} about {c} "
-                               f"(r {rmin * 100:+.2f}..{rmax * 100:+.2f} cm): a path point is "
-                               f"on the wrong side of the joint; check the points on {pts}")
+                if not consistent:
+                    row.problem = (f"{name} moment arm about {c} changes sign over the range "
+                                   f"({rmin * 100:+.2f}..{rmax * 100:+.2f} cm; {role} over "
+                                   f"only {100 * cover:.0f}% of it): a path point crosses "
+                                   f"the joint axis; check the points on {pts}")
+                else:
+                    row.problem = (f"{name} is a {role} but acts as a {got} about {c} "
+                                   f"(r {rmin * 100:+.2f}..{rmax * 100:+.2f} cm): a path point"
+                                   f" is on the wrong side of the joint; check the points on "
+                                   f"{pts}")
             rep.moment_arms.append(row)
             if row.problem:
                 rep.anomalies.append(row.problem)

@@ -11,78 +11,33 @@ floor (zero penetration; a simulation settles into its static load from there).
    keep their orientation, so a flat foot stays flat) so that the lowest foot sphere is at
    the floor.  This moves the knee only a few degrees.
 
-The recipes are table-driven (:data:`RECIPES`, by model name): a model gets its source
-angles per seat and per arm strategy (AC arms crossed, AS arm swing, AP armrest push-off,
-TP thigh push-off; thesis section 3.3).  The planar H1120 has no arms, so its four
-strategies are the same pose; the 3-D model adds its arm angles per strategy here.
+The recipes are table-driven (:data:`RECIPES`, by model name, in
+:mod:`stsbio.pose_recipes`, which also lists their sources): a model gets its source angles
+per seat and per arm strategy (AC arms crossed, AS arm swing, AP armrest push-off, TP thigh
+push-off; thesis section 3.3).  The planar H1120 has no arms, so its four strategies are
+the same pose.  A model with arms (MCFB1) has a third step:
 
-H1120_planar figures (SCONE initial-state files of van der Kruk & Geijtenbeek 2024):
+3. per hand of an AP or TP pose, two shoulder angles are solved so that the wrist sphere
+   rests on the armrest top (AP) or on top of the thigh capsule (TP).
 
-* normal seat: ``BasedOnLessDeg_P1242_C101_InitState_adj4_SH_044_Jan22.zml``
-  (pelvis_tilt 0.44, pelvis_tx -0.01713, hip 0.802, knee -1.48, ankle 0.24, lumbar -0.78)
-* low seat: ``BasedOnLessDeg_P1242_C101_InitState_adj4_SH_035_v2_Sept22.zml``
-  (pelvis_tilt 0.44, pelvis_tx 0.03, hip 1.1, knee -1.7, ankle 0.18, lumbar -0.78)
-
-Their pelvis_ty is not used (SCONE's ``initial_load = 1`` moves the model vertically to
-full load anyway).  Their pelvis_tx is the pelvis *mass centre* x in Hyfydy (the normal-seat
-value is the ``pelvis.pos.x`` of the P1242_C101.sto it was made from); here it is converted
-to the pelvis frame origin, which is what an OpenSim pelvis_tx means.
+Seat geometry may be spheres or capsules (MCFB1's thighs); the lowest of their points over
+the seat box touches the seat top.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional, Union
 
 import numpy as np
-from scipy.optimize import brentq
+from scipy.optimize import brentq, least_squares
 
 from .chair import Chair
-from .spec import ContactSphereSpec, ModelSpec
+from .pose_recipes import RECIPES, STRATEGIES, HandTarget, SeatedPoseRecipe
+from .spec import ContactCapsuleSpec, ContactSphereSpec, ModelSpec
 
-__all__ = ["SeatedPoseRecipe", "RECIPES", "STRATEGIES", "seated_pose", "standing_pose"]
-
-STRATEGIES = ("AC", "AS", "AP", "TP")
-
-
-@dataclass(frozen=True)
-class SeatedPoseRecipe:
-    """How to seat one model.  ``base[seat]`` are the source's coordinate values;
-    ``strategy[s]`` overrides them per arm strategy; ``legs`` are (hip, knee, foot
-    geometry names) triples adjusted so the feet touch the floor."""
-
-    base: dict = field(default_factory=dict)  # seat -> {coordinate: value}
-    strategy: dict = field(default_factory=dict)  # strategy -> {coordinate: value}
-    seat_geometry: tuple = ("butt",)
-    legs: tuple = ()
-    vertical: str = "pelvis_ty"
-    pelvis: str = "pelvis"
-    pelvis_x: str = "pelvis_tx"
-    pelvis_tilt: str = "pelvis_tilt"
-    pelvis_x_is_com: bool = True  # the source's pelvis_tx is the pelvis mass-centre x
-    sources: dict = field(default_factory=dict)  # seat -> source file name
-
-
-_H1120_LEGS = (("hip_flexion_r", "knee_angle_r", ("heel_r", "toe_r")),
-               ("hip_flexion_l", "knee_angle_l", ("heel_l", "toe_l")))
-
-
-def _h1120(hip, knee, ankle, tilt, tx, lumbar):
-    return {"pelvis_tilt": tilt, "pelvis_tx": tx, "hip_flexion_r": hip, "knee_angle_r": knee,
-            "ankle_angle_r": ankle, "hip_flexion_l": hip, "knee_angle_l": knee,
-            "ankle_angle_l": ankle, "lumbar_extension": lumbar, "thorax_extension": 0.0}
-
-
-RECIPES: dict[str, SeatedPoseRecipe] = {
-    "H1120_planar": SeatedPoseRecipe(
-        base={"normal": _h1120(0.802, -1.48, 0.24, 0.44, -0.01713, -0.78),
-              "low": _h1120(1.1, -1.7, 0.18, 0.44, 0.03, -0.78)},
-        strategy={s: {} for s in STRATEGIES},  # no arms in the planar model
-        legs=_H1120_LEGS,
-        sources={"normal": "BasedOnLessDeg_P1242_C101_InitState_adj4_SH_044_Jan22.zml",
-                 "low": "BasedOnLessDeg_P1242_C101_InitState_adj4_SH_035_v2_Sept22.zml"}),
-}
+__all__ = ["SeatedPoseRecipe", "HandTarget", "RECIPES", "STRATEGIES", "seated_pose",
+           "standing_pose", "default_chair", "capsule_axis"]
 
 
 def _spec_of(model: Union[str, Path, ModelSpec]) -> ModelSpec:
@@ -131,14 +86,108 @@ def _bracket_root(f, lo, hi, what: str) -> float:
     return float(brentq(f, lo, hi, xtol=1e-10))
 
 
+def _geometry(spec: ModelSpec, names) -> list:
+    by_name = {g.name: g for g in spec.contact_geometry}
+    out = []
+    for n in names:
+        g = by_name.get(n)
+        if not isinstance(g, (ContactSphereSpec, ContactCapsuleSpec)):
+            raise KeyError(f"model '{spec.name}' has no contact sphere or capsule '{n}' "
+                           "(needed to seat it)")
+        out.append(g)
+    return out
+
+
+def capsule_axis(model, state, g: ContactCapsuleSpec, n: int = 2) -> np.ndarray:
+    """(n, 3) ground points along a capsule's axis, end to end."""
+    from .kinematics import station_positions
+    from .osim.frames import rot
+    ax = rot(g.orientation) @ np.array([0.0, g.half_length, 0.0])
+    loc = np.asarray(g.location, float)
+    pts = [loc + t * ax for t in np.linspace(-1.0, 1.0, n)]
+    return station_positions(model, state, [g.body] * n, pts)
+
+
+def _lowest_over(model, state, geo, x_range) -> tuple[float, float]:
+    """(lowest surface point y, its x) of spheres and capsules, capsules only where their
+    axis is over ``x_range``."""
+    from .kinematics import station_positions
+    best = (math.inf, math.nan)
+    for g in geo:
+        if isinstance(g, ContactSphereSpec):
+            c = station_positions(model, state, g.body, g.location)[0]
+            cand = [(c[1] - g.radius, c[0])]
+        else:
+            p = capsule_axis(model, state, g, 81)
+            inside = (p[:, 0] >= x_range[0]) & (p[:, 0] <= x_range[1])
+            cand = [(y - g.radius, x) for x, y in p[inside, :2]]
+        best = min([best] + cand)
+    return best
+
+
+def _solve_hand(spec, model, state, h: HandTarget, chair: Chair) -> None:
+    """Set h.coordinates so the wrist sphere rests on its target (see HandTarget)."""
+    from .kinematics import station_positions
+    (wrist,) = _spheres(spec, [h.wrist])
+    ci = [model.coordinate_index[c] for c in h.coordinates]
+    q0 = state.q[ci].copy()
+
+    def wrist_at(x):
+        state.q[ci] = x
+        return station_positions(model, state, wrist.body, wrist.location)[0]
+
+    if h.target == "armrest":
+        cx, cy, cz = chair.armrest_center(h.side)
+        top = cy + chair.armrest_size[1] / 2
+
+        def res(x):
+            w = wrist_at(x)
+            return [w[1] - wrist.radius - top, w[2] - cz]
+    elif h.target == "thigh":
+        (cap,) = _geometry(spec, [h.surface])
+
+        def res(x):
+            w = wrist_at(x)
+            a, b = capsule_axis(model, state, cap)
+            t = np.clip(np.dot(w - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+            c = a + t * (b - a)
+            return [np.linalg.norm(w - c) - wrist.radius - cap.radius, w[2] - c[2]]
+    else:
+        raise ValueError(f"unknown hand target {h.target!r}")
+    sol = least_squares(res, q0, bounds=(q0 - 1.0, q0 + 1.0), xtol=1e-12, ftol=1e-12)
+    if max(abs(v) for v in res(sol.x)) > 1e-6:
+        raise ValueError(f"seated pose: cannot put the {h.wrist} sphere on the {h.target} "
+                         f"by moving {', '.join(h.coordinates)} (residual "
+                         f"{max(abs(v) for v in res(sol.x)):.3g} m); the armrest or the arm "
+                         "pose does not fit this chair")
+    wrist_at(sol.x)
+    if h.target == "armrest":
+        w = wrist_at(sol.x)
+        x0 = cx - chair.armrest_size[0] / 2
+        if not x0 <= w[0] <= x0 + chair.armrest_size[0]:
+            raise ValueError(f"seated pose: the {h.wrist} sphere rests at x = {w[0]:.3f} m, "
+                             f"off the armrest (x {x0:.3f}..{x0 + chair.armrest_size[0]:.3f}"
+                             " m); move Chair.armrest_x")
+
+
+def default_chair(model: Union[str, Path, ModelSpec], strategy: str = "AC",
+                  seat: str = "normal") -> Chair:
+    """The chair :func:`seated_pose` seats ``model`` on for a strategy and seat when no
+    chair is given: :meth:`Chair.named` with the recipe's chair keywords (MCFB1's AP:
+    armrests where its hands rest)."""
+    spec = _spec_of(model)
+    return Chair.named(seat, **_recipe_for(spec, model).chair.get(strategy, {}))
+
+
 def seated_pose(model: Union[str, Path, ModelSpec], strategy: str = "AC",
                 seat: str = "normal", chair: Optional[Chair] = None) -> dict[str, float]:
     """Seated coordinate values ``{coordinate: value}`` (rad, m), every coordinate.
 
-    ``model``: a shipped model name ("H1120_planar"), an .osim path, or a ModelSpec.
-    ``seat``: "normal" or "low" picks the source pose and (unless ``chair`` is given) the
-    chair height (:meth:`Chair.named`).  Raises ValueError if the seat sphere does not land
-    on the seat box or the feet cannot reach the floor.
+    ``model``: a shipped model name ("H1120_planar", "MCFB1"), an .osim path, or a
+    ModelSpec.  ``seat``: "normal" or "low" picks the source pose and (unless ``chair`` is
+    given) the chair height (:meth:`Chair.named`; with armrests for the strategies that
+    need them, AP).  Raises ValueError if the seat geometry does not land on the seat box,
+    the feet cannot reach the floor, or a hand cannot reach its armrest or thigh.
     """
     from .compile import compile_model
     if strategy not in STRATEGIES:
@@ -148,7 +197,12 @@ def seated_pose(model: Union[str, Path, ModelSpec], strategy: str = "AC",
     if seat not in rec.base:
         raise ValueError(f"unknown seat {seat!r} for '{spec.name}', expected one of "
                          f"{sorted(rec.base)}")
-    chair = Chair.named(seat) if chair is None else chair
+    needs_armrests = bool(rec.chair.get(strategy, {}).get("armrests"))
+    if chair is None:
+        chair = default_chair(spec, strategy, seat)
+    elif needs_armrests and not chair.armrests:
+        raise ValueError(f"strategy {strategy} puts the hands on the armrests: give a "
+                         "Chair(armrests=True)")
     values = dict(rec.base[seat])
     values.update(rec.strategy.get(strategy, {}))
     m = compile_model(spec)
@@ -160,22 +214,19 @@ def seated_pose(model: Union[str, Path, ModelSpec], strategy: str = "AC",
         a = values.get(rec.pelvis_tilt, 0.0)
         st.set_coordinate(rec.pelvis_x, values[rec.pelvis_x]
                           - (math.cos(a) * mc[0] - math.sin(a) * mc[1]))
-    seat_geo = _spheres(spec, rec.seat_geometry)
+    seat_geo = _geometry(spec, rec.seat_geometry)
     top = chair.seat_top
+    x0, x1 = chair.seat_x - chair.seat_size[0] / 2, chair.seat_front_x
 
     def seat_gap(y):
         st.set_coordinate(rec.vertical, y)
-        return _lowest(m, st, seat_geo) - top
+        return _lowest_over(m, st, seat_geo, (x0, x1))[0] - top
 
     y0 = st.get_coordinate(rec.vertical)
     seat_gap(_bracket_root(seat_gap, y0 - 3.0, y0 + 3.0, "rest the seat sphere on the seat"))
-    # the seat sphere's lowest point must be over the seat box
-    from .kinematics import station_positions
-    c = station_positions(m, st, [g.body for g in seat_geo], [g.location for g in seat_geo])
-    x = c[int(np.argmin(c[:, 1] - [g.radius for g in seat_geo])), 0]
-    x0, x1 = chair.seat_x - chair.seat_size[0] / 2, chair.seat_front_x
-    if not x0 <= x <= x1:
-        raise ValueError(f"seated pose: the seat sphere rests at x = {x:.3f} m, off the seat "
+    x = _lowest_over(m, st, seat_geo, (x0, x1))[1]  # must be over the seat box
+    if not (x0 <= x <= x1):
+        raise ValueError(f"seated pose: the seat geometry rests at x = {x:.3f} m, off the seat "
                          f"box (x {x0:.3f}..{x1:.3f} m); move Chair.seat_x")
     for hip, knee, feet in rec.legs:
         geo = _spheres(spec, feet)
@@ -187,6 +238,12 @@ def seated_pose(model: Union[str, Path, ModelSpec], strategy: str = "AC",
             return _lowest(m, st, geo)
 
         foot_gap(_bracket_root(foot_gap, -0.6, 0.6, f"put the {hip[-1]} foot on the floor"))
+    if rec.legs and seat_gap(st.get_coordinate(rec.vertical)) < -1e-9:
+        # moving the legs lowered a thigh onto the seat: lift the model back onto it
+        seat_gap(_bracket_root(seat_gap, st.get_coordinate(rec.vertical),
+                               st.get_coordinate(rec.vertical) + 0.1, "rest on the seat"))
+    for h in rec.hands.get(strategy, ()):
+        _solve_hand(spec, m, st, h, chair)
     return {n: float(st.q[i]) for i, n in enumerate(m.coordinate_names)}
 
 

@@ -192,3 +192,24 @@ def test_seated_pose_custom_chair(spec):
     ref = seated_pose(spec)
     assert pose["pelvis_ty"] == pytest.approx(ref["pelvis_ty"] - 0.054, abs=1e-9)
     assert pose["knee_angle_r"] < ref["knee_angle_r"]  # lower seat, more knee flexion
+
+
+def test_mcfb1_environment_pairs():
+    spec3 = read_osim(str(resolve_model_path("MCFB1")))
+    env = add_environment(spec3, Chair(armrests=True))
+    pairs = {f.name: f for f in env.forces if isinstance(f, ContactForceSpec)}
+    assert sorted(pairs["seat"].geometry_a) == ["butt", "thigh_l", "thigh_r"]
+    assert sorted(pairs["armrest_r"].geometry_a) == ["forearm_r", "wrist_r"]
+    assert pairs["armrest_l"].geometry_b == ["chair_armrest_l"]
+    assert pairs["ground_r"] == [f for f in spec3.forces if f.name == "ground_r"][0]
+    assert not env.warnings
+    compile_model(env)
+
+
+def test_chair_armrest_parameters():
+    c = Chair.low(armrests=True, armrest_height=0.62, armrest_x=0.15, armrest_z=0.28)
+    assert c.armrest_top == pytest.approx(0.62)
+    assert c.armrest_center("r") == pytest.approx((0.15, 0.595, 0.28))
+    assert c.armrest_center("l")[2] == pytest.approx(-0.28)
+    with pytest.raises(ValueError, match="side"):
+        c.armrest_center("x")

@@ -120,6 +120,44 @@ def test_dask_evaluator_matches_serial(dask_cluster):
     np.testing.assert_array_equal(res.mean, ref.mean)
 
 
+def test_dask_workers_score_scenario_candidates_as_the_local_pool(dask_cluster, tmp_path):
+    """Two dask workers on loopback give the same fitness and measures as the local process
+    pool for the same sit-to-stand candidates (a short planar scenario)."""
+    from stsbio.scenario import SimulationObjective, load_scenario
+    init = REPO_ROOT / "studies" / "planar" / "init" / "H1120_sts_init.par"
+    p = tmp_path / "short.toml"
+    p.write_text(f"""name = "short"
+[model]
+file = "H1120_planar"
+[simulation]
+duration = 0.1
+[controller]
+gains = "H1120"
+symmetric = true
+motor_feedback = "body"
+init = "{init}"
+use_init_std = false
+[[measures]]
+type = "PelvisHeight"
+start_time = 0.0
+[[measures]]
+type = "Wang2012"
+""")
+    objective = SimulationObjective(load_scenario(p))
+    t = objective.template
+    rng = np.random.default_rng(5)
+    xs = [t.mean[t.free] + t.std[t.free] * rng.standard_normal(t.n_free) for _ in range(4)]
+    address, _ = dask_cluster
+    with DaskEvaluator(address) as ev:
+        remote = ev.evaluate(objective, xs)
+    with ProcessPoolEvaluator(max_workers=2) as ev:
+        local = ev.evaluate(objective, xs)
+    assert all(r.ok for r in remote + local)
+    assert [r.fitness for r in remote] == [r.fitness for r in local]
+    assert [r.measures for r in remote] == [r.measures for r in local]
+    assert len({r.fitness for r in local}) == 4
+
+
 def test_dask_worker_killed_mid_generation_is_retried(dask_cluster):
     """Runs last in this module: it kills worker w1 while it evaluates a candidate."""
     address, procs = dask_cluster

@@ -126,3 +126,27 @@ def test_registered_in_main_cli(capsys):
     if "model" not in cli.COMMAND_MODULES:
         pytest.skip("'model' not yet registered in stsbio.cli.COMMAND_MODULES")
     assert cli.main(["model", "check", "H1120_planar"]) == 0
+
+
+def test_mcfb1_rules_for_3d_muscles():
+    """3-D muscles: expected functions must hold over >= 90 % of the sampled range; the
+    secondary actions of known muscles (hip rotation, shoulder rotation...) are reported
+    but not judged."""
+    rep = check_model("MCFB1", n_samples=7)
+    assert rep.ok, rep.anomalies
+    rows = {(r.muscle, r.coordinate): r for r in rep.moment_arms}
+    assert rows[("GMED_r", "hip_adduction_r")].expected == -1
+    assert rows[("GMED_r", "hip_adduction_r")].coverage >= 0.9
+    assert rows[("DEL2_l", "arm_add_l")].expected == -1
+    secondary = [r for r in rep.moment_arms if r.expected is None]
+    assert secondary and any(not r.consistent for r in secondary)  # mixed, yet no anomaly
+    assert ("TRIL_r", "arm_flex_r") in rows and ("VAS_r", "hip_flexion_r") not in rows
+
+
+def test_coverage_below_90_percent_fails(tmp_path):
+    # DEL1_r's origin moved behind the shoulder: it extends over most of the range
+    text = resolve_model_path("MCFB1").read_text()
+    path = _broken(tmp_path, _move_point(text, "DEL1_r-P1", "-0.045 0.282 0.15"), "m.osim")
+    rep = check_model(path, n_samples=7)
+    bad = [a for a in rep.anomalies if a.startswith("DEL1_r")]
+    assert bad and "shoulder flexor" in bad[0]
