@@ -13,8 +13,10 @@ pybind11_add_module(_shim NO_EXTRAS
     shim/main.cpp
     shim/functions.cpp
     shim/system_builder.cpp
+    shim/joint_mapping.cpp
     shim/kinematics.cpp
     shim/dynamics.cpp
+    shim/reactions.cpp
     shim/paths.cpp
     shim/forces.cpp
     shim/contact_geometry.cpp

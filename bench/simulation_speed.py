@@ -10,7 +10,9 @@ Everything is measured in this one run (these machines are noisy: compare the ra
     compiling on both sides (OpenSim: Manager.integrate only; stsbio: simulate()).
 (b) our full step (muscles + contact + dynamics + recording, the simulate() loop) over the
     bare shim step of the same system (Integrator.step_n with zero tensions: contacts, path
-    geometry and dynamics, no Python), and over a Python loop of Integrator.step().
+    geometry and dynamics, no Python), over Simbody's own SemiExplicitEulerIntegrator step
+    of the same system (gravity, locks and couplers only), and over a Python loop of
+    Integrator.step().
 (c) where the time of one step goes: the fused muscle kernel (activation + DeGrooteFregly2016
     forces, without and with recording), recording of controls/contacts, a controls
     callback, the shim step, and the loop itself (the rest).
@@ -128,6 +130,12 @@ def bare_and_breakdown(name, n_steps, integ_opts):
     out["bare_step_n"] = (time.perf_counter() - t0) / taken
     out["bare_steps"] = taken
     out["bare_status"] = str(status.name)
+    # Simbody's own SemiExplicitEulerIntegrator on the same system (gravity, locks, couplers;
+    # no muscles, contacts or limit forces): the floor our step can reach
+    from stsbio import _shim
+    st = _start(model, name)
+    out["simbody_own"] = _shim.simbody_seconds_per_step(model._sys, st.q, st.u, 1e-3, n_steps,
+                                                        True, 0)
     # Python loop of Integrator.step() (zero tensions)
     st = _start(model, name)
     integ = Integrator(model, st, **integ_opts)
@@ -253,7 +261,10 @@ def main(argv=None) -> int:
               f"{b['bare_step_n'] * us:.1f} µs ({b['bare_status']} after {b['bare_steps']} "
               f"steps), Python step() loop "
               f"{b['py_step'] * us:.1f} µs")
+        print(f"    Simbody's own SemiExplicitEuler step (gravity, locks, couplers) "
+              f"{b['simbody_own'] * us:.1f} µs")
         print(f"    full / bare step_n = {b['full'] / b['bare_step_n']:.2f}x ; "
+              f"full / Simbody's own step = {b['full'] / b['simbody_own']:.2f}x ; "
               f"full / Python step() = {b['full'] / b['py_step']:.2f}x")
         for k, v in parts.items():
             print(f"    {k:<42}{v * us:8.2f}")

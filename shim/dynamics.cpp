@@ -1,6 +1,6 @@
 // Mass matrix, forward dynamics (gravity + mobility forces, couplers enforced), inverse
-// dynamics (gravity, constraints ignored: OpenSim's InverseDynamicsSolver), and joint
-// reaction loads by the Newton-Euler (free-body) method for a given udot.
+// dynamics (gravity, constraints ignored: OpenSim's InverseDynamicsSolver).  Joint reaction
+// loads are in reactions.cpp.
 #include "shim.hpp"
 
 namespace stsbio {
@@ -59,52 +59,6 @@ void System::inverse_dynamics(const double* q, const double* u, double t, const 
     gravity_body_forces(F);
     matter_.calcResidualForceIgnoringConstraints(work_, f, F, a, r);
     for (int c = 0; c < n_coordinates(); ++c) tau[c] = r[coord_u_[c]];
-}
-
-void System::reaction_forces(const double* q, const double* u, double t, const double* udot, double* out) {
-    load(q, u, t);
-    system_.realize(work_, SimTK::Stage::Velocity);
-    SimTK::Vector a;
-    udot_coord_to_system(udot, a);
-    SimTK::Vector_<SimTK::SpatialVec> A;
-    matter_.calcBodyAccelerationFromUDot(work_, a, A);
-    const int nb = matter_.getNumBodies();
-    // Per body: the spatial force that its mobilizer applies to it, about Mo, in ground.
-    std::vector<SimTK::Vec3> Mj(nb, SimTK::Vec3(0)), Fj(nb, SimTK::Vec3(0)), pM(nb, SimTK::Vec3(0));
-    for (int b = 1; b < nb; ++b) {
-        const auto& m = matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(b));
-        pM[b] = m.getBodyTransform(work_) * m.getOutboardFrame(work_).p();
-    }
-    for (int b = nb - 1; b >= 1; --b) {  // children have larger indices than parents
-        const auto& m = matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(b));
-        const SimTK::Transform& X = m.getBodyTransform(work_);
-        const SimTK::MassProperties& mp = m.getBodyMassProperties(work_);
-        const double mass = mp.getMass();
-        const SimTK::Vec3 r = X.R() * mp.getMassCenter();  // origin -> com, in ground
-        const SimTK::Vec3 pc = X.p() + r;
-        const SimTK::Vec3& w = m.getBodyAngularVelocity(work_);
-        const SimTK::Vec3& alpha = A[b][0];
-        const SimTK::Vec3& ao = A[b][1];
-        const SimTK::Vec3 acom = ao + alpha % r + w % (w % r);
-        const SimTK::Mat33 Ic = X.R() * mp.calcCentralInertia().toMat33() * ~X.R();
-        const SimTK::Vec3 Fnet = mass * acom;
-        const SimTK::Vec3 Mnet_c = Ic * alpha + w % (Ic * w);
-        const SimTK::Vec3 Fg = mass * gravity_;
-        const SimTK::Vec3 d = pc - pM[b];
-        // joint force = net - gravity + (what this body transmits to its children)
-        Fj[b] += Fnet - Fg;
-        Mj[b] += Mnet_c + d % (Fnet - Fg);
-        const int parent = m.getParentMobilizedBody().getMobilizedBodyIndex();
-        if (parent >= 1) {  // the parent must supply this body's joint load too
-            Fj[parent] += Fj[b];
-            Mj[parent] += Mj[b] + (pM[b] - pM[parent]) % Fj[b];
-        }
-        // children were folded in before this body (reverse order)
-    }
-    for (int b = 1; b < nb; ++b) {
-        double* o = out + 6 * (b - 1);
-        for (int k = 0; k < 3; ++k) { o[k] = Mj[b][k]; o[3 + k] = Fj[b][k]; }
-    }
 }
 
 }  // namespace stsbio

@@ -51,6 +51,12 @@ void Stepper::path_geometry() {
     pf_force_.clear();
     pm_u_.clear();
     pm_coef_.clear();
+    // body poses and velocities once (each Simbody accessor is a checked cache lookup)
+    for (int b = 0; b < nb_; ++b) {
+        const auto& mb = S.matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(b));
+        X_GB_[b] = mb.getBodyTransform(s_);
+        V_GB_[b] = mb.getBodyVelocity(s_);
+    }
     // scratch per point of one path (capacity reserved in the constructor)
     for (int m = 0; m < np; ++m) {
         pf_start_[m] = static_cast<int>(pf_body_.size());
@@ -71,11 +77,13 @@ void Stepper::path_geometry() {
                 const PathPoint& p = S.points_[k];
                 if (!S.point_active(s_, p)) continue;
                 active = true;
-                const auto& mb = S.matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(p.mobod));
+                const SimTK::Transform& X = X_GB_[p.mobod];
+                const SimTK::SpatialVec& V = V_GB_[p.mobod];
                 const SimTK::Vec3 sB = S.point_location_in_body(s_, p);
-                x = mb.findStationLocationInGround(s_, sB);
-                v = mb.findStationVelocityInGround(s_, sB);
-                if (p.kind == 2) v += mb.getBodyRotation(s_) * S.point_velocity_in_body(s_, p);
+                const SimTK::Vec3 r = X.R() * sB;  // as findStation{Location,Velocity}InGround
+                x = X.p() + r;
+                v = V[1] + V[0] % r;
+                if (p.kind == 2) v += X.R() * S.point_velocity_in_body(s_, p);
             }
             SimTK::Vec3 e(0);
             if (active && have) {
@@ -91,9 +99,8 @@ void Stepper::path_geometry() {
                 // finish the previous point: force per unit tension = e_after - e_before
                 const SimTK::Vec3 f = e - prev_e;
                 const PathPoint& p = S.points_[prev];
-                const auto& mb = S.matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(p.mobod));
                 if (p.mobod != 0) {
-                    const SimTK::Vec3 r = px - mb.getBodyOriginLocation(s_);
+                    const SimTK::Vec3 r = px - X_GB_[p.mobod].p();
                     const SimTK::SpatialVec sv(r % f, f);
                     int e_i = -1;
                     for (int j = pf_start_[m]; j < static_cast<int>(pf_body_.size()); ++j)
@@ -107,7 +114,7 @@ void Stepper::path_geometry() {
                 }
                 if (p.kind == 2) {
                     const size_t pi = static_cast<size_t>(prev);
-                    const SimTK::Rotation R = mb.getBodyRotation(s_) * p.X_BF.R();
+                    const SimTK::Rotation R = X_GB_[p.mobod].R() * p.X_BF.R();
                     for (int a = 0; a < 3; ++a) {
                         const ScalarFunction* fn = S.point_fns_[3 * pi + a].get();
                         if (!fn) continue;

@@ -35,7 +35,7 @@ Stepper::Stepper(System& sys, double dt, const StepperBuffers& buf, double t0, d
     s_ = sys_.system_.getDefaultState();
     sys_.matter_.setUseEulerAngles(s_, true);
     sys_.system_.realizeModel(s_);
-    for (SimTK::ConstraintIndex ci : sys_.lock_constraints_) sys_.matter_.getConstraint(ci).enable(s_);
+    sys_.apply_locks(s_);
     sys_.system_.realize(s_, SimTK::Stage::Instance);
     const int nu = s_.getNU(), nq = s_.getNQ();
     udot_.resize(nu); qdot_.resize(nq); Ubak_.resize(nu); Qbak_.resize(nq);
@@ -54,6 +54,8 @@ Stepper::Stepper(System& sys, double dt, const StepperBuffers& buf, double t0, d
     pm_u_.reserve(3 * sys_.points_.size() + 1);
     pm_coef_.reserve(3 * sys_.points_.size() + 1);
     poses_.resize(sys_.geoms_.size());
+    X_GB_.resize(nb_);
+    V_GB_.resize(nb_);
     q_cache_.assign(n_, 0.0);
     u_cache_.assign(n_, 0.0);
     q_lock_.assign(sys_.locks_.size(), 0.0);
@@ -166,11 +168,8 @@ int Stepper::evaluate_current() {
     return status;
 }
 
-int Stepper::step(double t_in) {
-    sync(t_in);
-    if (status_ == STEP_NAN) return status_;  // nothing to step from
+int Stepper::assemble_forces() {
     const int np = sys_.n_paths();
-    // 1. forces
     F_ = F_state_;
     mob_ = mob_state_;
     for (int m = 0; m < np; ++m) {
@@ -204,6 +203,14 @@ int Stepper::step(double t_in) {
     }
     sys_.discrete_.setAllBodyForces(s_, F_);
     sys_.discrete_.setAllMobilityForces(s_, mob_);
+    return STEP_OK;
+}
+
+int Stepper::step(double t_in) {
+    sync(t_in);
+    if (status_ == STEP_NAN) return status_;  // nothing to step from
+    // 1. forces
+    if (const int st = assemble_forces(); st != STEP_OK) return st;
     Qbak_ = s_.getQ();
     Ubak_ = s_.getU();
     t_bak_ = s_.getTime();
@@ -294,8 +301,7 @@ double simbody_seconds_per_step(System& sys, const double* q, const double* u, d
     SimTK::State s = sys.system_.getDefaultState();
     sys.matter_.setUseEulerAngles(s, true);
     sys.system_.realizeModel(s);
-    if (with_locks)
-        for (SimTK::ConstraintIndex ci : sys.lock_constraints_) sys.matter_.getConstraint(ci).enable(s);
+    if (with_locks) sys.apply_locks(s);
     sys.system_.realize(s, SimTK::Stage::Instance);
     for (int c = 0; c < sys.n_coordinates(); ++c) {
         s.updQ()[sys.coord_q_[c]] = q[c];

@@ -168,6 +168,8 @@ PYBIND11_MODULE(_shim, m) {
                  return s.add_contact_pair(p);
              })
         .def("set_path_enabled", &System::set_path_enabled)
+        .def("set_engine_options", &System::set_engine_options, py::arg("native_custom_joints"),
+             py::arg("mobilizer_locks"))
         .def("finalize", &System::finalize)
         .def_property_readonly("n_limit_forces", &System::n_limit_forces)
         .def_property_readonly("n_actuators", &System::n_actuators)
@@ -180,6 +182,7 @@ PYBIND11_MODULE(_shim, m) {
         .def_property_readonly("coordinate_q_index", &System::coordinate_q_index)
         .def_property_readonly("coordinate_u_index", &System::coordinate_u_index)
         .def_property_readonly("total_mass", &System::total_mass)
+        .def_property_readonly("mobilizer_types", &System::mobilizer_types)
         .def("satisfy_couplers",
              [](System& s, Out q, Out u) {
                  const auto n = s.n_coordinates();
@@ -277,6 +280,11 @@ PYBIND11_MODULE(_shim, m) {
         .def("step_n", &Stepper::step_n, py::arg("n"), py::arg("t"),
              py::call_guard<py::gil_scoped_release>())
         .def("refresh", &Stepper::refresh, py::arg("t"))
+        .def("joint_reactions",
+             [](Stepper& st, double t, Out o) {
+                 return st.joint_reactions(t, out(o, 6 * (st.n_bodies() - 1), "reactions"));
+             },
+             py::arg("t"), py::arg("out").noconvert())
         .def_property_readonly("time", &Stepper::time)
         .def_property_readonly("dt", &Stepper::dt)
         .def_property_readonly("message", &Stepper::message);

@@ -8,6 +8,7 @@
 
 #include "Simbody.h"
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -46,6 +47,17 @@ std::unique_ptr<ScalarFunction> make_scalar_function(const std::vector<FunctionS
 SimTK::Function* make_simtk_function(const std::vector<FunctionSpec>& table, int id, int nargs);
 // SimTK::Function of (x_indep, x_dep): scale*f(x_indep) - x_dep (OpenSim's coupler form).
 SimTK::Function* make_coupler_function(const std::vector<FunctionSpec>& table, int id);
+
+// A CustomJoint as a native mobilizer (joint_mapping.cpp): X_FM(q) = A * X_native(q') * C,
+// q'[slot[j]] = q[j] (mobility j of the joint in stsbio's numbering).
+struct NativeJoint {
+    enum Type { PIN, SLIDER, PLANAR, GIMBAL, BUSHING } type = PIN;
+    SimTK::Transform A, C;
+    std::vector<int> slot;
+};
+bool map_custom_joint(const std::vector<FunctionSpec>& table, int nc, const std::vector<SimTK::Vec3>& axes,
+                      const std::vector<int>& axis_fn, const std::vector<std::vector<int>>& args,
+                      NativeJoint& out);
 
 struct PathPoint {
     int mobod = 0;            // mobilized body index (0 = ground)
@@ -147,6 +159,14 @@ public:
     int add_contact_geometry(const ContactGeom& g);
     int add_contact_pair(const ContactPair& p);
     void set_path_enabled(int path, bool on);
+    // Engine choices (before any add_body): CustomJoints whose functions are affine with
+    // unit slope and whose axes are orthonormal become Pin/Slider/Gimbal/Bushing mobilizers
+    // (joint_mapping.cpp); fully locked mobilizers are locked, not constrained.  Both on by
+    // default; off gives OpenSim's construction (FunctionBased, ConstantSpeed) for testing.
+    void set_engine_options(bool native_custom_joints, bool mobilizer_locks) {
+        native_custom_ = native_custom_joints;
+        mobilizer_locks_ = mobilizer_locks;
+    }
     void finalize();
 
     // ---- sizes ----
@@ -157,6 +177,7 @@ public:
     int nq() const { return work_.getNQ(); }
     const std::vector<int>& coordinate_q_index() const { return coord_q_; }
     const std::vector<int>& coordinate_u_index() const { return coord_u_; }
+    const std::vector<std::string>& mobilizer_types() const { return mobilizer_types_; }
     double total_mass() const;
     int n_limit_forces() const { return static_cast<int>(limits_.size()); }
     int n_actuators() const { return static_cast<int>(actuators_.size()); }
@@ -200,6 +221,10 @@ private:
     void require_finalized() const;
     void gravity_body_forces(SimTK::Vector_<SimTK::SpatialVec>& F) const;
     void udot_coord_to_system(const double* udot, SimTK::Vector& out) const;
+    // Newton-Euler joint loads (reactions.cpp) on a state realized to Velocity; F_app: body
+    // forces applied besides gravity (about body origins, ground), or nullptr.
+    void newton_euler_reactions(const SimTK::State& s, const SimTK::Vector& udot_sys,
+                                const SimTK::Vector_<SimTK::SpatialVec>* F_app, double* out) const;
     // paths (paths.cpp), on any realized state of this system
     void eval_path_lengths(const SimTK::State& s, double* out) const;
     void eval_path_speeds(const SimTK::State& s, double* out) const;
@@ -228,6 +253,10 @@ private:
     std::vector<char> path_enabled_;
     std::vector<int> locks_;                          // locked coordinates
     std::vector<SimTK::ConstraintIndex> lock_constraints_;  // disabled by default
+    std::vector<std::string> mobilizer_types_{"Ground"};  // per mobilized body
+    std::vector<int> locked_mobods_;                  // mobilizers locked as a whole
+    bool native_custom_ = true, mobilizer_locks_ = true;
+    void apply_locks(SimTK::State& s) const;          // in a Stepper's state (Model stage)
     std::vector<LimitForce> limits_;
     std::vector<Actuator> actuators_;
     std::vector<ContactGeom> geoms_;
@@ -269,16 +298,23 @@ public:
     int step_n(int n, double t_in);
     double time() const { return s_.getTime(); }
     double dt() const { return h_; }
+    int n_bodies() const { return nb_; }  // ground included
     const std::string& message() const { return msg_; }
     // Evaluate the outputs for the buffers' current q, u (also done automatically when the
     // caller changed q/u since the last step).
     void refresh(double t_in);
+    // Joint reaction loads at the current state under every force the next step applies
+    // (reactions.cpp): out (n_bodies-1, 6) per mobilized body [moment, force] at its M
+    // origin, in ground.  Realizes Acceleration on the stepper's state; NaNs and a non-OK
+    // status when the state or an input is not finite.
+    int joint_reactions(double t_in, double* out);
 
 private:
     bool sync(double t_in);        // load q/u from buffers if they changed; true if reloaded
     void load_buffers(double t_in);
     int evaluate_current();        // realize Velocity, outputs, state-dependent forces; status
     void write_buffers();
+    int assemble_forces();         // step inputs + state-dependent forces -> DiscreteForces
     void path_geometry();          // unit-tension forces of every path at the current state
     void clear_outputs_nonfinite();
 
@@ -299,6 +335,8 @@ private:
     std::vector<int> pm_start_, pm_u_;        // moving-point mobility forces per unit tension
     std::vector<double> pm_coef_;
     std::vector<GeomPose> poses_;
+    std::vector<SimTK::Transform> X_GB_;      // per body, filled by path_geometry
+    std::vector<SimTK::SpatialVec> V_GB_;
     std::string msg_;
     double t_bak_ = 0;
     double t_cache_ = 0;

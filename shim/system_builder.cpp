@@ -3,13 +3,16 @@
 //
 // Joint mapping (as OpenSim 4.6 does it):
 //   CustomJoint   -> MobilizedBody::FunctionBased(nmobilities = #coordinates, 6 functions,
-//                    per-axis argument indices, 6 axes as given)
+//                    per-axis argument indices, 6 axes as given), or the native mobilizer
+//                    that moves the body identically when there is one (joint_mapping.cpp)
 //   PinJoint -> Pin, SliderJoint -> Slider, WeldJoint -> Weld, UniversalJoint -> Universal,
 //   BallJoint -> Ball, FreeJoint -> Free, PlanarJoint -> Planar, GimbalJoint -> Gimbal.
-// Coordinate j of a joint is the mobilizer's q/u number j.  Ball and Free use Euler angles
+// Coordinate j of a joint is the mobilizer's q/u number j (a permutation for native
+// mobilizers standing in for CustomJoints).  Ball and Free use Euler angles
 // (body-fixed X-Y-Z), as OpenSim sets `setUseEulerAngles(state, true)`.
 #include "shim.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace stsbio {
@@ -84,6 +87,9 @@ int System::add_body(const std::string& type, int parent, double mass, const Sim
                                         std::to_string(nc));
     };
     SimTK::MobilizedBodyIndex idx;
+    std::string mobilizer_type = type.substr(0, type.size() - 5);  // "PinJoint" -> "Pin"
+    std::vector<int> slot(nc);  // mobilizer q/u number of the joint's coordinate j
+    for (int j = 0; j < nc; ++j) slot[j] = j;
     if (type == "CustomJoint") {
         if (nc < 1 || nc > 6) throw std::invalid_argument("CustomJoint needs 1 to 6 coordinates");
         if (axes18.size() != 18 || axis_fn.size() != 6 || axis_args.size() != 6)
@@ -99,10 +105,26 @@ int System::add_body(const std::string& type, int parent, double mass, const Sim
             args[i] = axis_args[i];
             axes[i] = SimTK::Vec3(axes18[3 * i], axes18[3 * i + 1], axes18[3 * i + 2]);
         }
-        for (int i = 0; i < 6; ++i)
-            fns[i] = make_simtk_function(functions_, axis_fn[i], static_cast<int>(args[i].size()));
-        SimTK::MobilizedBody::FunctionBased m(P, X_PF, body, X_BM, nc, fns, args, axes);
-        idx = m.getMobilizedBodyIndex();
+        NativeJoint nj;
+        if (native_custom_ && map_custom_joint(functions_, nc, axes, axis_fn, args, nj)) {
+            const SimTK::Transform F = X_PF * nj.A, M = X_BM * ~nj.C;
+            switch (nj.type) {
+            case NativeJoint::PIN: idx = SimTK::MobilizedBody::Pin(P, F, body, M).getMobilizedBodyIndex(); break;
+            case NativeJoint::SLIDER: idx = SimTK::MobilizedBody::Slider(P, F, body, M).getMobilizedBodyIndex(); break;
+            case NativeJoint::PLANAR: idx = SimTK::MobilizedBody::Planar(P, F, body, M).getMobilizedBodyIndex(); break;
+            case NativeJoint::GIMBAL: idx = SimTK::MobilizedBody::Gimbal(P, F, body, M).getMobilizedBodyIndex(); break;
+            case NativeJoint::BUSHING: idx = SimTK::MobilizedBody::Bushing(P, F, body, M).getMobilizedBodyIndex(); break;
+            }
+            slot = nj.slot;
+            static const char* names[] = {"Pin", "Slider", "Planar", "Gimbal", "Bushing"};
+            mobilizer_type = names[nj.type];
+        } else {
+            mobilizer_type = "FunctionBased";
+            for (int i = 0; i < 6; ++i)
+                fns[i] = make_simtk_function(functions_, axis_fn[i], static_cast<int>(args[i].size()));
+            SimTK::MobilizedBody::FunctionBased m(P, X_PF, body, X_BM, nc, fns, args, axes);
+            idx = m.getMobilizedBodyIndex();
+        }
     } else if (type == "PinJoint") {
         expect(1); idx = SimTK::MobilizedBody::Pin(P, X_PF, body, X_BM).getMobilizedBodyIndex();
     } else if (type == "SliderJoint") {
@@ -122,12 +144,14 @@ int System::add_body(const std::string& type, int parent, double mass, const Sim
     } else {
         throw std::invalid_argument("unsupported joint type: " + type);
     }
+    mobilizer_types_.resize(static_cast<int>(idx) + 1);
+    mobilizer_types_[idx] = mobilizer_type;
     for (int j = 0; j < nc; ++j) {
         const int c = coord_ids[j];
         if (c < 0) throw std::invalid_argument("negative coordinate id");
         if (c >= static_cast<int>(coord_slot_.size())) coord_slot_.resize(c + 1, CoordSlot{-1, -1});
         if (coord_slot_[c].mobod >= 0) throw std::invalid_argument("coordinate id used twice");
-        coord_slot_[c] = CoordSlot{static_cast<int>(idx), j};
+        coord_slot_[c] = CoordSlot{static_cast<int>(idx), slot[j]};
     }
     return static_cast<int>(idx);
 }
@@ -239,10 +263,26 @@ void System::finalize() {
     path_enabled_.resize(n_paths(), 1);
     for (const Coupler& k : couplers_) coupler_fns_.push_back(make_scalar_function(functions_, k.fn));
     SimTK::Force::UniformGravity(forces_, matter_, gravity_);
-    // Locked coordinates: u = 0 constraints, disabled in the query state (stsbio's kinematic
-    // and dynamic queries ignore locks); a Stepper enables them in its own state.
+    // Locked coordinates (used by a Stepper only; stsbio's kinematic and dynamic queries
+    // ignore locks).  A mobilizer whose coordinates are all locked is locked as a whole
+    // (MobilizedBody::lockAt at velocity level, u = 0: prescribed motion, no constraint
+    // equation: Simbody removes it from the dynamics instead of adding a multiplier);
+    // other locked coordinates get a u = 0 ConstantSpeed constraint, disabled by default.
+    // Both give the same udot of the free coordinates (same constrained dynamics).
     for (int c : locks_) {
-        SimTK::MobilizedBody& mb = matter_.updMobilizedBody(SimTK::MobilizedBodyIndex(coord_slot_[c].mobod));
+        const int mob = coord_slot_[c].mobod;
+        int n_mob = 0, n_locked = 0;
+        for (size_t k = 0; k < coord_slot_.size(); ++k) {
+            if (coord_slot_[k].mobod != mob) continue;
+            ++n_mob;
+            for (int l : locks_) n_locked += (l == static_cast<int>(k));
+        }
+        if (mobilizer_locks_ && n_mob == n_locked) {
+            if (std::find(locked_mobods_.begin(), locked_mobods_.end(), mob) == locked_mobods_.end())
+                locked_mobods_.push_back(mob);
+            continue;
+        }
+        SimTK::MobilizedBody& mb = matter_.updMobilizedBody(SimTK::MobilizedBodyIndex(mob));
         SimTK::Constraint::ConstantSpeed cs(mb, SimTK::MobilizerUIndex(coord_slot_[c].which), 0.0);
         cs.setDisabledByDefault(true);
         lock_constraints_.push_back(cs.getConstraintIndex());
@@ -272,6 +312,15 @@ void System::finalize() {
     }
     system_.realize(work_, SimTK::Stage::Instance);
     finalized_ = true;
+}
+
+void System::apply_locks(SimTK::State& s) const {
+    // s realized to Model; leaves it at Model stage (locks are Instance-stage changes)
+    for (SimTK::ConstraintIndex ci : lock_constraints_) matter_.getConstraint(ci).enable(s);
+    for (int mob : locked_mobods_) {
+        const SimTK::MobilizedBody& mb = matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(mob));
+        mb.lockAt(s, SimTK::Vector(mb.getNumU(s), 0.0), SimTK::Motion::Velocity);
+    }
 }
 
 double System::total_mass() const {

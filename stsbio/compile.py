@@ -13,6 +13,12 @@ How OpenSim joints become Simbody mobilizers (as OpenSim 4.6 does it):
   a function is Constant 0, as OpenSim 4's ``TransformAxis`` default, even if it names a
   coordinate (a warning says so).  Axes are passed as written (OpenSim 4 no longer
   rewrites unused rotation axes; ``constructIndependentAxes`` only converts pre-1.9 files).
+  Where a native Simbody mobilizer moves the body identically -- every axis function affine
+  (Constant, LinearFunction, ...), each moving axis driven by its own coordinate with slope
+  +-1, the moving axes orthonormal -- that mobilizer is used instead (Pin, Slider, Planar,
+  Gimbal or Bushing, with constant rotations folded into the joint frames; u = qdot as
+  before): same kinematics and dynamics to round-off, several times cheaper per step
+  (``shim/joint_mapping.cpp``).  Rajagopal2016's pelvis, hips, back and shoulders are such.
 * Pin, Slider, Weld, Universal, Ball, Free, Planar, Gimbal -> the Simbody mobilizer of the
   same name; Ball and Free use body-fixed X-Y-Z Euler angles (``setUseEulerAngles``), so
   their u are angular velocities, not angle rates.
@@ -23,7 +29,8 @@ Unsupported here (reported in ``model.warnings``): wrap objects on muscle paths 
 is the straight line through its points).
 
 Simulation elements (used by :class:`stsbio.integrator.Integrator`, never by the kinematic
-and dynamic queries): locked coordinates, CoordinateLimitForce, CoordinateActuator, contact
+and dynamic queries): locked coordinates (a mobilizer whose coordinates are all locked is
+locked as a whole, Simbody's prescribed-motion lock, rather than constrained), CoordinateLimitForce, CoordinateActuator, contact
 geometry and contact pairs.  Every element is compiled, also those with
 ``applies_force=False`` (they keep their name and index and apply nothing).  Contact pairs,
 one reported name each (``model.contact_names``):
@@ -53,6 +60,10 @@ from .spec import (GROUND, Constant, ContactBoxSpec, ContactCapsuleSpec, Contact
                    SimmSpline, SmoothSphereHalfSpaceForceSpec, Source)
 
 __all__ = ["compile_model"]
+
+#: engine choices passed to the shim (tests switch them off to compare with OpenSim's
+#: construction: FunctionBased mobilizers for every CustomJoint, ConstantSpeed locks)
+_ENGINE_OPTIONS = {"native_custom_joints": True, "mobilizer_locks": True}
 
 _N_COORDS = {"PinJoint": 1, "SliderJoint": 1, "WeldJoint": 0, "UniversalJoint": 2,
              "BallJoint": 3, "FreeJoint": 6, "PlanarJoint": 3, "GimbalJoint": 3}
@@ -293,6 +304,8 @@ def compile_model(spec: ModelSpec):
         raise ModelError(f"duplicate or reserved body name '{dup}'", spec.body(dup).source)
 
     sys_ = _shim.System()
+    sys_.set_engine_options(bool(_ENGINE_OPTIONS["native_custom_joints"]),
+                            bool(_ENGINE_OPTIONS["mobilizer_locks"]))
     sys_.set_gravity(g)
     table = _FunctionTable(sys_)
     body_index = {GROUND: 0}

@@ -34,7 +34,8 @@ step (no drift).  The integrator applies this to the state it is given, too.
 Outputs (preallocated arrays, values of the CURRENT state, refreshed after every step):
 ``path_length``, ``lengthening_speed`` (n_muscles,); ``contact_force``, ``contact_point``
 (n_contacts, 3; force on geometry a's body, ground frame); ``coordinate_limit_force``
-(n_limit_forces,) generalized forces; ``time``.
+(n_limit_forces,) generalized forces; ``time``.  On request: ``joint_reactions()``, the
+loads in every joint under all of the step's forces (rows in ``joint_names`` order).
 
 Failures never raise: a step that produces non-finite q/u returns ``StepStatus.NAN``; a speed
 ``|u| > max_speed`` or a contact penetration deeper than
@@ -47,6 +48,7 @@ from __future__ import annotations
 
 import enum
 import math
+from typing import Optional
 
 import numpy as np
 
@@ -107,9 +109,10 @@ class Integrator:
     max_speed : |u| bound (rad/s or m/s) beyond which a step is a BLOWUP (default 1e3).
     max_penetration : contact penetration bound, m (default 0.05).
     penetration_fraction : the bound of a pair is ``min(max_penetration,
-        penetration_fraction * radius)`` with its smaller sphere/capsule radius (default 1:
-        the sphere's center reaches the other surface; 2D_gait's soft 1.5 cm toe spheres
-        sink more than half their radius under body weight).
+        penetration_fraction * radius)`` with its smaller sphere/capsule radius (default 3:
+        the sphere's center two radii beyond the other surface, clearly a model falling
+        through it; soft small spheres legitimately sink deeper than their radius: the Moco
+        walk's first frame has 2D_gait's 1.5 cm toe sphere 2.2 cm into the floor).
     """
 
     muscle_tension = _InPlace()
@@ -123,7 +126,7 @@ class Integrator:
 
     def __init__(self, model: Model, state: State, dt: float = 1e-3, *,
                  max_speed: float = 1e3, max_penetration: float = 0.05,
-                 penetration_fraction: float = 1.0):
+                 penetration_fraction: float = 3.0):
         check_state(model, state)
         dt = float(dt)
         if not (math.isfinite(dt) and dt > 0):
@@ -153,6 +156,11 @@ class Integrator:
                                 list(model.coordinate_names), list(model.contact_names))
         self.dt = dt
         self.status_message = ""
+        #: joint names, in the row order of :meth:`joint_reactions` (``model._joint_body``)
+        self.joint_names = list(model._joint_body)
+        self._reaction_rows = np.array([model._joint_body[j] - 1 for j in self.joint_names],
+                                       dtype=np.intp)
+        self._reaction_raw = np.zeros((model._sys.n_bodies - 1, 6))
 
     @property
     def time(self) -> float:
@@ -177,6 +185,32 @@ class Integrator:
         """Re-evaluate the outputs for the state as it is now (the integrator does this by
         itself before a step when it sees q/u changed)."""
         self._c.refresh(self.state.time)
+
+    def joint_reactions(self, out: Optional[np.ndarray] = None) -> np.ndarray:
+        """Joint reaction loads at the current state, ``(len(joint_names), 6)`` rows
+        ``[moment(3), force(3)]``: the load each joint's parent applies to its child body
+        at the origin of the joint's child frame, expressed in ground (OpenSim's
+        ``Joint.calcReactionOnChildExpressedInGround``), in N·m and N.
+
+        The accelerations and loads are those of every force the next :meth:`step` applies
+        from this state: gravity, ``muscle_tension`` along the paths, contacts, coordinate
+        limit forces, actuators (``actuator_control``), ``generalized_force``, and the
+        constraint forces of locks and couplers.  Mobility forces act inside their joints,
+        so they are part of that joint's load.  Inside :func:`stsbio.simulation.simulate`,
+        after a step, ``muscle_tension`` still holds the tensions of the step just taken.
+
+        Costs about one step's dynamics (it realizes accelerations); ``step()`` is not
+        slowed by it.  Rows are NaN when the state or an input is not finite.
+        ``out``: an optional C-contiguous float64 array of that shape to write into.
+        """
+        self._c.joint_reactions(self.state.time, self._reaction_raw)
+        shape = (len(self.joint_names), 6)
+        if out is None:
+            return self._reaction_raw[self._reaction_rows]
+        if not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64):
+            raise ValueError(f"joint_reactions: out must be a float64 array of shape {shape}")
+        np.take(self._reaction_raw, self._reaction_rows, axis=0, out=out)
+        return out
 
     def __repr__(self) -> str:
         return (f"<stsbio Integrator dt={self.dt:g} t={self.time:g} of '{self.model.name}': "
