@@ -149,3 +149,44 @@ def test_controller_describe_lists_every_parameter(capsys):
     assert vas["category"] == "monosynaptic" and vas["sensor"] == "F" and vas["delay_ms"] == 20
     assert by["P1.VAS-HAM.KL"]["delay_ms"] == 20 and by["P1.GAS.KL"]["delay_ms"] == 35
     assert sum(info["by_category"].values()) == 249
+
+
+def test_cli_optimize_resumes_after_kill_minus_9(tmp_path, short_scenario):
+    """kill -9 in the middle of `stsbio optimize`, then `--resume`: the history goes on with
+    a gap of at most one generation and the best is kept."""
+    import csv
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "stsbio", "optimize", str(short_scenario), "--out", str(out),
+           "--serial", "--max-generations", "12", "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 120
+        while True:
+            try:
+                if json.loads((out / "status.json").read_text())["generation"] >= 4:
+                    break
+            except (FileNotFoundError, json.JSONDecodeError, KeyError):
+                pass
+            assert proc.poll() is None, proc.stderr.read().decode()
+            assert time.monotonic() < deadline, "no progress"
+            time.sleep(0.01)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    before = list(csv.DictReader(open(out / "history.csv")))
+    best_before = min(float(r["best"]) for r in before)
+    done = subprocess.run(cmd + ["--resume"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    after = list(csv.DictReader(open(out / "history.csv")))
+    gens = [int(r["generation"]) for r in after]
+    assert gens == list(range(len(gens))) and len(gens) == 12
+    assert [r["best"] for r in after[:len(before)]] == [r["best"] for r in before]
+    assert float(after[-1]["best_so_far"]) <= best_before
