@@ -124,7 +124,7 @@ def test_optimize_writes_results_and_best(tmp_path, short_scenario):
     res = optimize_scenario(sc, out, (1,), evaluator="serial", progress=False)
     assert res.generations == 2 and np.isfinite(res.best_fitness)
     files = {p.name for p in out.iterdir()}
-    assert {"history.csv", "checkpoint.pkl", "scenario.toml", "init.par", "best.sto",
+    assert {"history.csv", "checkpoint.pkl", "scenario.toml", "init.par", "best.sto", "best.par",
             "best_measures.json"} <= files
     assert any(n.endswith(".par") and n[0].isdigit() for n in files)
     best = json.loads((out / "best_measures.json").read_text())

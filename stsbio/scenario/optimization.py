@@ -7,6 +7,8 @@ also gets:
 
 * ``scenario.toml`` — the scenario as run (its ``init`` .par copied beside it as
   ``init.par``), so ``stsbio evaluate <folder>/scenario.toml --par <best>.par`` replays it;
+* ``best.par`` — every controller parameter (the free ones at the best candidate; the
+  scenario's later runs can start from it, as the thesis warm-started its conditions);
 * ``best.sto`` — the best candidate's trajectory at 100 Hz (coordinates in degrees, as
   OpenSim writes motions), and ``best_measures.json`` — its measure breakdown.
 
@@ -67,6 +69,9 @@ def write_best(objective: SimulationObjective, x, folder: Path, generation: int)
     """Re-simulate ``x`` and write ``best.sto`` and ``best_measures.json`` into ``folder``."""
     ev = objective.evaluate(x)
     compact(ev.trajectory).write_sto(folder / "best.sto", in_degrees=True)
+    best = objective.template.copy()
+    best.value[:] = objective.full_values(x)
+    best.write_par(folder / "best.par")
     info = dict(ev.to_json(), generation=generation)
     atomic_write_text(folder / "best_measures.json", json.dumps(info, indent=2) + "\n")
     return info

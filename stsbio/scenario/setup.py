@@ -50,12 +50,21 @@ def model_path(scenario: Scenario) -> Path:
         raise ScenarioError(f"{scenario.source or '<scenario>'}: [model] file: {err}") from None
 
 
-def _chair(scenario: Scenario):
+def _chair(scenario: Scenario, spec):
+    """The pose recipe's chair for the strategy and seat (MCFB1's AP: armrests where its
+    hands rest), with the scenario's [chair] settings applied over it."""
+    import dataclasses
     from ..chair import Chair
+    from ..poses import default_chair
     c = scenario["chair"]
+    strategy = scenario["pose"]["strategy"]
+    try:
+        base = default_chair(spec, strategy, c["seat"])
+    except (ValueError, StsbioError):
+        base = Chair.named(c["seat"])
     kw = {k: c[k] for k in ("seat_height", "armrests", "armrest_height", "armrest_x",
                             "armrest_z") if c[k] is not None}
-    return Chair.named(c["seat"], **kw)
+    return dataclasses.replace(base, **kw)
 
 
 def controller_layout(scenario: Scenario, model):
@@ -102,7 +111,7 @@ def build(scenario: Scenario) -> Setup:
     from ..osim import read_osim
     from ..poses import seated_pose
     spec = read_osim(str(model_path(scenario)))
-    chair = _chair(scenario)
+    chair = _chair(scenario, spec)
     spec = add_environment(spec, chair)
     model = compile_model(spec)
     p = scenario["pose"]

@@ -1,0 +1,64 @@
+"""Write the 3-D study's 12 scenarios (4 strategies x 3 conditions) from studies/sts3d/base.toml.
+
+    python tools/make_sts3d_scenarios.py
+
+Conditions (thesis 3.6): ``normal`` seat; ``low`` seat (10 cm lower, its own seated pose);
+``unloaded`` knees (normal seat plus a knee joint load penalty: |F|/BW above 3 BW, squared,
+weight 10, as the H1120 knee-unloading scenarios of the same study group).  Strategies
+(3.3): AC keeps the arms crossed with extra arm range measures (+-15 deg around the seated
+AC angles); AS, AP, TP have no arm ranges.  As in the thesis, the low-seat and unloaded
+runs warm-start from the normal-seat solution of their strategy (``init =
+results/<S>_normal/best.par``), so run the normal ones first (``stsbio study --optimize``
+does that).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from stsbio.poses import seated_pose
+from stsbio.scenario import load_scenario
+
+HERE = Path(__file__).resolve().parents[1] / "studies" / "sts3d"
+STRATEGIES = ("AC", "AS", "AP", "TP")
+CONDITIONS = ("normal", "low", "unloaded")
+ARM_DOFS = ("arm_flex", "arm_add", "arm_rot", "elbow_flex")
+AC_ARM_HALF_RANGE_DEG = 15.0
+KNEE_LOAD = {"type": "JointLoad", "name": "knee_load", "joints": ["knee_r", "knee_l"],
+             "max_bw": 3.0, "squared_penalty": 1.0, "weight": 10.0}
+
+
+def scenario(base, strategy: str, condition: str):
+    seat = "low" if condition == "low" else "normal"
+    measures = list(base.measures)
+    if strategy == "AC":
+        q = seated_pose("MCFB1", "AC", seat)
+        for side in "rl":
+            for d in ARM_DOFS:
+                c = f"{d}_{side}"
+                a = math.degrees(q[c])
+                measures.append({"type": "DofRange", "dof": c, "weight": 0.01,
+                                 "min_deg": round(a - AC_ARM_HALF_RANGE_DEG, 1),
+                                 "max_deg": round(a + AC_ARM_HALF_RANGE_DEG, 1)})
+    if condition == "unloaded":
+        measures.append(dict(KNEE_LOAD))
+    init = "init/MCFB1_init.par" if condition == "normal" else \
+        f"results/{strategy}_normal/best.par"
+    return base.with_changes(name=f"{strategy}_{condition}", chair={"seat": seat},
+                             pose={"strategy": strategy, "seat": seat},
+                             controller={"init": init}, measures=measures)
+
+
+def main() -> None:
+    base = load_scenario(HERE / "base.toml")
+    for s in STRATEGIES:
+        for c in CONDITIONS:
+            sc = scenario(base, s, c)
+            head = (f"# {sc.name}: written by tools/make_sts3d_scenarios.py from base.toml; "
+                    "edit those, not this file.\n")
+            (HERE / f"{sc.name}.toml").write_text(head + sc.to_toml())
+            print(HERE / f"{sc.name}.toml")
+
+
+if __name__ == "__main__":
+    main()
