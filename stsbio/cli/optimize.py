@@ -22,6 +22,9 @@ def add_parser(sub) -> None:
     p.add_argument("--scheduler", help="dask.distributed scheduler address (tcp://...)")
     p.add_argument("--serial", action="store_true", help="evaluate in this process")
     p.add_argument("--max-generations", type=int, help="override [optimizer] max_generations")
+    p.add_argument("--init", help="start from this .par (its 'best' values become the mean; "
+                   "overrides [controller] init): warm-start from an earlier result")
+    p.add_argument("--sigma", type=float, help="override [optimizer] sigma")
     p.add_argument("--resume", action="store_true", help="continue from the checkpoints")
     p.add_argument("--overwrite", action="store_true", help="replace an existing results folder")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
@@ -30,6 +33,10 @@ def add_parser(sub) -> None:
 def run(args) -> int:
     from ..scenario import load_scenario, optimize_scenario
     sc = load_scenario(args.scenario)
+    if args.init:
+        sc = sc.with_changes(controller={"init": str(Path(args.init).resolve())})
+    if args.sigma:
+        sc = sc.with_changes(optimizer={"sigma": args.sigma})
     seeds = args.seeds or list(range(1, max(1, args.runs) + 1))
     out = Path(args.out) if args.out else Path("results") / sc.name
     evaluator = args.scheduler or ("serial" if args.serial else None)

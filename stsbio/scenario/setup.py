@@ -100,7 +100,8 @@ def _template(scenario: Scenario, layout):
             raise ScenarioError(f"{scenario.source or '<scenario>'}: [controller] init: "
                                 f"{init}: no such file")
         t.apply_init(ParameterSet.read_par(init), use_std=c["use_init_std"],
-                     std_factor=c["init_std_factor"], std_offset=c["init_std_offset"])
+                     std_factor=c["init_std_factor"], std_offset=c["init_std_offset"],
+                     use_best_as_mean=c["init_use_best"])
     return t
 
 

@@ -20,6 +20,7 @@ A scenario is a TOML file (or the same structure as a dict, for scripted batches
     symmetric = false
     motor_feedback = "joint"         # torso PD on the joint angle | "body" (global)
     init = "init/start.par"          # initial mean/std (SCONE .par), relative to this file
+    init_use_best = true             # the .par's best values are the mean (else its mean)
     use_init_std = true
     init_std_factor = 1.0
     [[measures]]
@@ -58,7 +59,7 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
     "simulation": {"duration": 3.0, "dt": 0.001, "fall_height": 0.8, "fall_after": 1.5,
                    "joint_load_every": 10, "record_every": 1},
     "controller": {"gains": "thesis", "symmetric": False, "motor_feedback": "joint",
-                   "motor_dofs": None, "init": None, "use_init_std": True,
+                   "motor_dofs": None, "init": None, "use_init_std": True, "init_use_best": True,
                    "init_std_factor": 1.0, "init_std_offset": 0.0, "control_step": 0.001,
                    "priors": {}},
     "optimizer": {"popsize": 10, "sigma": 1.0, "seed": 1, "max_generations": 1000,
@@ -67,7 +68,7 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
 }
 _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": float,
           "joint_load_every": int, "record_every": int, "symmetric": bool,
-          "use_init_std": bool, "init_std_factor": float, "init_std_offset": float,
+          "use_init_std": bool, "init_use_best": bool, "init_std_factor": float, "init_std_offset": float,
           "control_step": float, "popsize": int, "sigma": float, "seed": int,
           "max_generations": int, "min_progress": float, "min_progress_window": int}
 
