@@ -16,6 +16,15 @@
 //   slip s = sqrt(|v_t|^2 + cf), friction f_hc (mu(s) + viscous s) along -v_t/s; the force
 //   acts at the sphere's surface point along the normal, moved back by d/2.  It is never
 //   exactly zero (the smoothing keeps a tiny force out of contact).
+//
+// Damping over a fixed step (CM_HYFYDY only, when the Stepper passes its dt): the damping
+// part of F_n, b*ddot with b = 1.5 c F_elastic, is taken linearly implicit in the
+// penetration rate: b*ddot / (1 + b*dt/m_eff), m_eff the effective mass of the two bodies
+// at the contact point along the normal (each body on its own: 1/m_eff = sum of
+// 1/m + (r x n).I^-1.(r x n)).  Explicit damping at a 1 ms step rings (period-2 force
+// oscillation) and then diverges when a light body (a foot: m_eff ~ 0.4 kg at the toe)
+// carries a large load (b*dt/m_eff ~ 1-2); the implicit form is the same to first order in
+// b*dt/m_eff and stays stable.  Static forces (ddot = 0) are unchanged.
 #include "shim.hpp"
 
 #include <algorithm>
@@ -42,15 +51,35 @@ inline void apply(const SimTK::MobilizedBody& mb, const SimTK::State& s, const V
     F[b] += SpatialVec((P - mb.getBodyOriginLocation(s)) % f, f);
 }
 
-// Force on a for one contact point (depth > 0) given v = v_a - v_b at the point.
-Vec3 point_contact_force(const ContactPair& p, const ContactPoint& c, const Vec3& v) {
+// 1/m_eff of one body at ground point P along unit normal n (0 for ground).
+double inverse_effective_mass(const SimTK::MobilizedBody& mb, const SimTK::State& s, const Vec3& P,
+                              const Vec3& n) {
+    if (mb.getMobilizedBodyIndex() == 0) return 0.0;
+    const SimTK::MassProperties& mp = mb.getBodyMassProperties(s);
+    const double m = mp.getMass();
+    if (!(m > 0)) return 0.0;
+    const SimTK::Rotation& R = mb.getBodyRotation(s);
+    const Vec3 com = mb.getBodyOriginLocation(s) + R * mp.getMassCenter();
+    const Vec3 rn = ~R * ((P - com) % n);                     // body frame
+    const SimTK::Inertia Ic = mp.calcCentralInertia();
+    const SimTK::Mat33 I = Ic.toMat33();
+    const double det = SimTK::det(I);
+    if (!(det > 0)) return 1.0 / m;
+    return 1.0 / m + dot(rn, SimTK::inverse(I) * rn);
+}
+
+// Force on a for one contact point (depth > 0) given v = v_a - v_b at the point;
+// dt_over_m = dt / m_eff (0: explicit damping).
+Vec3 point_contact_force(const ContactPair& p, const ContactPoint& c, const Vec3& v, double dt_over_m = 0) {
     const double vn = dot(v, c.normal);   // separation rate
     const double ddot = -vn;              // penetration rate
     const Vec3 vt = v - vn * c.normal;
     const double d = c.depth;
     double fn;
     if (p.model == CM_HYFYDY) {
-        fn = (4.0 / 3.0) * p.stiffness * std::sqrt(c.radius) * d * std::sqrt(d) * (1 + 1.5 * p.dissipation * ddot);
+        const double fe = (4.0 / 3.0) * p.stiffness * std::sqrt(c.radius) * d * std::sqrt(d);
+        const double b = 1.5 * p.dissipation * fe;
+        fn = fe + b * ddot / (1.0 + b * dt_over_m);
     } else {  // Hunt-Crossley
         const double k = 0.5 * std::pow(p.stiffness, 2.0 / 3.0);
         fn = (4.0 / 3.0) * k * d * std::sqrt(c.radius * k * d) * (1 + 1.5 * p.dissipation * ddot);
@@ -77,7 +106,7 @@ void System::geom_poses(const SimTK::State& s, std::vector<GeomPose>& poses) con
 }
 
 void System::eval_contact(const SimTK::State& s, int k, const std::vector<GeomPose>& poses,
-                          SimTK::Vector_<SpatialVec>& F, PairResult& r) const {
+                          SimTK::Vector_<SpatialVec>& F, PairResult& r, double dt) const {
     const ContactPair& p = pairs_[k];
     const ContactGeom& ga = geoms_[p.a];
     const ContactGeom& gb = geoms_[p.b];
@@ -128,7 +157,11 @@ void System::eval_contact(const SimTK::State& s, int k, const std::vector<GeomPo
         r.depth = std::max(r.depth, c.depth);
         if (!(c.depth > 0)) continue;
         const Vec3 v = point_velocity(ma, s, c.point) - point_velocity(mbb, s, c.point);
-        const Vec3 f = point_contact_force(p, c, v);
+        double dt_over_m = 0;
+        if (dt > 0 && p.model == CM_HYFYDY && p.dissipation > 0)
+            dt_over_m = dt * (inverse_effective_mass(ma, s, c.point, c.normal) +
+                              inverse_effective_mass(mbb, s, c.point, c.normal));
+        const Vec3 f = point_contact_force(p, c, v, dt_over_m);
         apply(ma, s, c.point, f, F);
         apply(mbb, s, c.point, -f, F);
         r.force += f;

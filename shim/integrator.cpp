@@ -141,7 +141,7 @@ int Stepper::evaluate_current() {
         sys_.geom_poses(s_, poses_);
         PairResult r;
         for (int k = 0; k < sys_.n_contacts(); ++k) {
-            sys_.eval_contact(s_, k, poses_, F_state_, r);
+            sys_.eval_contact(s_, k, poses_, F_state_, r, h_);
             for (int a = 0; a < 3; ++a) {
                 b_.contact_force[3 * k + a] = r.force[a];
                 b_.contact_point[3 * k + a] = r.point[a];

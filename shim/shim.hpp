@@ -213,8 +213,10 @@ public:
     friend class Stepper;
     friend double simbody_seconds_per_step(System&, const double*, const double*, double, int, bool, int);
     // Contact pair `k` on state `s` (realized to Velocity); adds its body forces to F.
+    // dt > 0: the step the force is for; the damping of CM_HYFYDY pairs is then linearly
+    // implicit over that step (see contact_force.cpp); dt = 0: explicit.
     void eval_contact(const SimTK::State& s, int k, const std::vector<GeomPose>& poses,
-                      SimTK::Vector_<SimTK::SpatialVec>& F, PairResult& r) const;
+                      SimTK::Vector_<SimTK::SpatialVec>& F, PairResult& r, double dt = 0) const;
     void geom_poses(const SimTK::State& s, std::vector<GeomPose>& poses) const;
 
 private:
