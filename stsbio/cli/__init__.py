@@ -9,7 +9,7 @@ from ..errors import StsbioError
 
 # sub-command name -> module in this package (each has add_parser(sub) and run(args))
 COMMAND_MODULES = ("info", "simulate", "model", "validate", "ik", "id", "controller", "optimize",
-                   "evaluate")
+                   "evaluate", "study")
 
 
 def _commands() -> dict:

@@ -47,13 +47,14 @@ class ReflexControls:
             raise ValueError(f"controller muscles {unknown or list(lay.muscles)} do not match "
                              f"model '{model.name}' muscles {names}")
         self.controller = controller
-        self._to_layout = np.array([names.index(m) for m in lay.muscles])
+        self._to_layout = np.array([names.index(m) for m in lay.muscles], dtype=np.intp)
         self._to_model = np.argsort(self._to_layout)
+        self._identity = bool(np.array_equal(self._to_model, np.arange(len(names))))
         coords = list(model.coordinate_names)
         bad = [d for d in lay.dof_names if d not in coords]
         if bad:
             raise ValueError(f"controller dofs {bad} are not coordinates of '{model.name}'")
-        self._dof = np.array([coords.index(d) for d in lay.dof_names], dtype=int)
+        self._dof = np.array([coords.index(d) for d in lay.dof_names], dtype=np.intp)
         acts = motor_actuators(model, lay.motor_dofs)
         self._act_index = np.array([list(model.actuator_names).index(a.name) for a in acts],
                                    dtype=int)
@@ -62,11 +63,13 @@ class ReflexControls:
         self._act_hi = np.array([a.max_control for a in acts])
         self._sens = np.empty((3, model.n_muscles))
         self._P: Optional[np.ndarray] = None
+        self._motors = None
         self.motor_torque = np.zeros(len(acts))
 
     def reset(self) -> None:
         self.controller.reset()
         self._P = None
+        self._motors = None
 
     def __call__(self, t: float, view) -> np.ndarray:
         if self._P is None:
@@ -74,14 +77,15 @@ class ReflexControls:
             self._P = pack_parameters(view.params)
         s = muscle_sensors(self._P, _states(view), view.path_length,
                            view.lengthening_speed, self._sens)
-        o = self._to_layout
-        e, tau = self.controller.update(t, s[0, o], s[1, o], s[2, o],
-                                        view.q[self._dof], view.u[self._dof])
+        motors = self._motors
+        if motors is None or motors[4] is not view.actuator_control:
+            motors = self._motors = (self._act_index, self._act_scale, self._act_lo,
+                                     self._act_hi, view.actuator_control)
+        e, tau = self.controller.update_gathered(t, s, self._to_layout, view.q, view.u,
+                                                 self._dof, motors)
         if tau.size:
             self.motor_torque = tau
-            c = np.clip(tau * self._act_scale, self._act_lo, self._act_hi)
-            view.actuator_control[self._act_index] = c
-        return e[self._to_model]
+        return e if self._identity else e[self._to_model]
 
 
 def _states(view) -> np.ndarray:

@@ -92,6 +92,16 @@ class DelayBuffer:
         self._head = head
         self._count += 1
 
+    def advance(self) -> tuple[int, bool]:
+        """Move the head to the next row and count a sample, leaving the row to the caller
+        (the compiled reflex tick writes it): ``(head row, first sample since reset)``.
+        On the first sample the caller must fill every row with it (as :meth:`push`)."""
+        head = (self._head + 1) % self.capacity
+        first = self._count == 0
+        self._head = head
+        self._count += 1
+        return head, first
+
     def repeat(self, count: int = 1) -> None:
         """Push ``count`` copies of the newest sample (sample-and-hold over missed steps)."""
         if self._count == 0:

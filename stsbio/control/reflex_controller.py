@@ -39,8 +39,10 @@ as for the antagonists).  :data:`H1120_GAINS` reproduces
 the H1120 sit-to-walk setup: with its muscle names it yields exactly the RF1/RF2
 muscle parameter names of the study's .par files.
 
-Cost: the layout is compiled once into index arrays; ``update`` is a buffer push, one
-gather, one dense matrix–vector product per active state and two clips.
+Cost: the layout is compiled once into index arrays (and cached per layout: building the
+wiring of the 3-D layout takes ~15 ms); ``update`` is one compiled call
+(:mod:`.reflex_kernel`: buffer push, tap read, clips, a CSR matrix–vector product of the
+active state's gains, output clip).
 """
 from __future__ import annotations
 
@@ -52,6 +54,7 @@ from typing import Mapping, Optional, Sequence
 import numpy as np
 
 from .delay_buffer import DelayBuffer
+from .reflex_kernel import reflex_tick, to_csr
 from .parameters import ParameterSet, parse_spec
 from .pathways import PathwayTable, split_side, symmetric_name
 from .phases import DEFAULT_DURATION_SPEC, PhaseSchedule
@@ -255,6 +258,21 @@ class _Wiring:
         return ParameterSet.from_specs({k: parse_spec(v, k) for k, v in self.specs.items()})
 
 
+_WIRINGS: dict = {}      # id(layout) -> (layout, _Wiring): the wiring is parameter-free
+
+
+def _wiring(layout: ControllerLayout) -> _Wiring:
+    """The layout's (read-only) wiring, built once per layout object."""
+    hit = _WIRINGS.get(id(layout))
+    if hit is not None and hit[0] is layout:
+        return hit[1]
+    w = _Wiring(layout)
+    if len(_WIRINGS) >= 16:
+        _WIRINGS.clear()
+    _WIRINGS[id(layout)] = (layout, w)
+    return w
+
+
 class ReflexController:
     """Delayed muscle reflexes, vestibular pelvis-tilt PD and torso PD motors in
     sequential states.
@@ -267,7 +285,7 @@ class ReflexController:
 
     def __init__(self, layout: ControllerLayout, params: Mapping[str, float]):
         self.layout = layout
-        self._w = w = _Wiring(layout)
+        self._w = w = _wiring(layout)
         self.buffer = DelayBuffer(w.n_signals, w.tap_delay, layout.control_step,
                                   w.tap_signal)
         n = len(layout.muscles)
@@ -280,8 +298,17 @@ class ReflexController:
         tmax = layout.max_motor_torque
         self._lower = np.concatenate([np.full(n, lo), np.full(w.n_out - n, -tmax)])
         self._upper = np.concatenate([np.full(n, hi), np.full(w.n_out - n, tmax)])
-        self._clip_views = [self._x[w.slices[k]] for k in layout.nonnegative
-                            if k in w.slices]
+        self._clip = np.array([[w.slices[k].start, w.slices[k].stop]
+                               for k in layout.nonnegative if k in w.slices],
+                              dtype=np.intp).reshape(-1, 2)
+        sl = w.slices.get("L", slice(0, 0))
+        self._l_range = (int(sl.start), int(sl.stop))
+        nd = len(layout.dof_names)
+        self._sens3 = np.zeros((3, n))
+        self._all_muscles = np.arange(n, dtype=np.intp)
+        self._all_dofs = np.arange(nd, dtype=np.intp)
+        self._no_motors = (np.zeros(0, dtype=np.intp), np.zeros(0), np.zeros(0),
+                           np.zeros(0), np.zeros(0))
         self._dt = layout.control_step
         self.set_parameters(params)
         self.reset()
@@ -333,6 +360,7 @@ class ReflexController:
         # one (n_out, n_taps + 1) matrix per state, constants in the last column
         self._gains = [np.ascontiguousarray(np.column_stack([gains[s], const[s]]))
                        for s in range(S)]
+        self._csr = [to_csr(G) for G in self._gains]   # what update multiplies by
         self.schedule = PhaseSchedule(lay.states, p[w.duration_idx])
         self._switch = self.schedule.starts[1] if S == 2 else None
 
@@ -350,34 +378,65 @@ class ReflexController:
                dof_pos, dof_vel):
         """Sensors now (``(n_muscles,)`` x3, ``(n_dofs,)`` x2) -> ``(excitation (n_muscles,),
         motor_torque (n_motors,))``.  Returned arrays are not reused by later updates."""
+        ticks = self._ticks(t)
+        if ticks == 0:
+            return self._excitation, self._torque
+        S = self._sens3
+        S[0] = fiber_length_norm
+        S[1] = fiber_velocity_norm
+        S[2] = force_norm
+        q = np.ascontiguousarray(dof_pos, dtype=float)
+        u = np.ascontiguousarray(dof_vel, dtype=float)
+        return self._run_tick(t, ticks, S, self._all_muscles, q, u, self._all_dofs)
+
+    def update_gathered(self, t: float, sensors: np.ndarray, muscle_index: np.ndarray,
+                        q: np.ndarray, u: np.ndarray, dof_index: np.ndarray,
+                        motor_actuators=None):
+        """As :meth:`update`, from a ``(3, m)`` L/V/F array whose column
+        ``muscle_index[i]`` is layout muscle ``i`` and the model's full ``q``, ``u`` with
+        ``dof_index[j]`` the entry of layout dof ``j`` (float64 / intp, contiguous): the
+        gather happens inside the compiled tick (what :class:`ReflexControls` calls).
+        ``motor_actuators``: ``(index, scale, lo, hi, controls)``: on a tick, motor ``k``'s
+        torque is written as ``controls[index[k]] = clip(torque*scale[k], lo[k], hi[k])``."""
+        ticks = self._ticks(t)
+        if ticks == 0:
+            return self._excitation, self._torque
+        return self._run_tick(t, ticks, sensors, muscle_index, q, u, dof_index,
+                              motor_actuators or self._no_motors)
+
+    def _ticks(self, t: float) -> int:
+        """Control ticks due at ``t`` (0: hold the previous outputs)."""
         if self._t0 is None:
-            self._t0, ticks = t, 1
+            self._t0 = t
             self._tick = 0
-        else:
-            k = math.floor((t - self._t0) / self._dt + 1e-6)
-            if k <= self._tick:
-                if k < self._tick:
-                    raise ValueError(f"ReflexController.update: time went back to t={t}; "
-                                     "call reset() before a new simulation")
-                return self._excitation, self._torque
-            ticks, self._tick = k - self._tick, k
+            return 1
+        k = math.floor((t - self._t0) / self._dt + 1e-6)
+        if k <= self._tick:
+            if k < self._tick:
+                raise ValueError(f"ReflexController.update: time went back to t={t}; "
+                                 "call reset() before a new simulation")
+            return 0
+        ticks, self._tick = k - self._tick, k
+        return ticks
+
+    def _run_tick(self, t, ticks, sensors, muscle_index, q, u, dof_index,
+                  motors=None):
         buf = self.buffer
         if ticks > 1:                  # control ticks without a call: hold the last sample
             buf.repeat(ticks - 1)
-        buf.push(fiber_length_norm, fiber_velocity_norm, force_norm, dof_pos, dof_vel)
-        buf.read(out=self._taps)
-        if self._l_offset:
-            self._taps[self._w.slices["L"]] -= self._l_offset
-        for v in self._clip_views:
-            np.maximum(v, 0.0, out=v)
+        head, first = buf.advance()
         if self._switch is not None:
             s = 0 if t < self._switch else 1
         else:
             s = self.schedule.index(t)
         self.state_index = s
-        np.dot(self._gains[s], self._x, out=self._out)
-        res = np.maximum(self._out, self._lower)
-        np.minimum(res, self._upper, out=res)
+        indptr, indices, data = self._csr[s]
+        res = np.empty(self._w.n_out)
+        lo, hi = self._l_range
+        reflex_tick(buf._buf, head, first, sensors, muscle_index, q, u, dof_index,
+                    buf._idx_new, buf._w_new, buf._idx_old, buf._w_old, buf.exact,
+                    self._x, lo, hi, float(self._l_offset), self._clip, indptr, indices,
+                    data, self._lower, self._upper, res, *(motors or self._no_motors))
         n = self._n
         self._excitation, self._torque = res[:n], res[n:]
         return self._excitation, self._torque

@@ -25,9 +25,19 @@ from typing import Optional
 
 import numpy as np
 
-__all__ = ["MeasureInput", "GRAVITY"]
+__all__ = ["MeasureInput", "GRAVITY", "KINEMATICS_INTERVAL"]
 
 GRAVITY = 9.80665
+#: s between the samples of kinematics computed per row (pelvis height); linear in between
+KINEMATICS_INTERVAL = 0.005
+
+
+def _sample_rows(t: np.ndarray, interval: float) -> np.ndarray:
+    """Row indices about ``interval`` apart, first and last included."""
+    if t.size < 3:
+        return np.arange(t.size)
+    step = max(1, int(round(interval / max(float(np.median(np.diff(t))), 1e-12))))
+    return np.unique(np.r_[np.arange(0, t.size, step), t.size - 1])
 
 
 @dataclass
@@ -113,19 +123,28 @@ class MeasureInput:
 
     @cached_property
     def pelvis_height(self) -> np.ndarray:
-        """Height (m) of the pelvis mass centre (the root body when there is no 'pelvis')."""
+        """Height (m) of the pelvis mass centre (the root body when there is no 'pelvis'),
+        computed every :data:`KINEMATICS_INTERVAL` s and linearly interpolated between."""
         m = self.model
         names = [b.name for b in m.spec.bodies]
         body = "pelvis" if "pelvis" in names else names[0]
         mc = np.ascontiguousarray(np.reshape(m.spec.body(body).mass_center, (1, 3)),
                                   dtype=float)
         idx = np.array([m.body_index(body)], dtype=np.int32)
-        out = np.full(self.t.size, np.nan)
+        rows = _sample_rows(self.t, KINEMATICS_INTERVAL)
+        h = np.full(rows.size, np.nan)
         p = np.empty((1, 3))
-        for i in range(self.t.size):
+        for j, i in enumerate(rows):
             if np.isfinite(self.q[i]).all():
                 m._sys.station_positions(np.ascontiguousarray(self.q[i]), idx, mc, p)
-                out[i] = p[0, 1]
+                h[j] = p[0, 1]
+        if rows.size == self.t.size:
+            return h
+        ok = np.isfinite(h)
+        if not ok.any():
+            return np.full(self.t.size, np.nan)
+        out = np.interp(self.t, self.t[rows[ok]], h[ok])
+        out[self.t > self.t[rows[ok]][-1]] = np.nan if not ok[-1] else out[-1]
         return out
 
     def coordinate(self, name: str) -> np.ndarray:

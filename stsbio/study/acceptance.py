@@ -1,0 +1,171 @@
+"""Acceptance checks of issue 7, per solution and across conditions.
+
+Each check is a :class:`Check`: ``passed`` True / False, or None when it cannot be judged
+(a condition missing, a model without arms); ``value`` says what was measured.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+__all__ = ["Check", "solution_checks", "study_checks", "STAND_HEIGHT"]
+
+STAND_HEIGHT = 0.88          # m, pelvis, from STAND_FROM to the end
+STAND_FROM = 1.5             # s
+PUSH_OFF_MIN = 0.05          # BW per arm (AP, TP)
+GRF_RANGE = (1.0, 1.8)       # BW
+ENERGY_RANGE = (500.0, 2000.0)  # J per rise
+SHOULDER_FLEX_MIN = 10.0     # deg of arm_flex gained during the rise (AS)
+CROSSED_HALF_RANGE = 15.0    # deg around the seated arm angles (AC)
+KNEE_UNLOAD = 0.20           # at least 20 % less peak knee load when unloaded
+
+
+@dataclass(frozen=True)
+class Check:
+    name: str
+    requirement: str
+    passed: Optional[bool]
+    value: str
+
+    @property
+    def label(self) -> str:
+        return {True: "pass", False: "FAIL", None: "n/a"}[self.passed]
+
+
+def _seat_top(model) -> Optional[tuple]:
+    for g in model.spec.contact_geometry:
+        if g.name == "chair_seat":
+            hx, hy = g.half_dimensions[0], g.half_dimensions[1]
+            return g.location[1] + hy, g.location[0] - hx, g.location[0] + hx
+    return None
+
+
+def _butt_clearance(model, rec) -> float:
+    """Least height (m) of the butt sphere's centre (or the pelvis mass centre) above the
+    seat's top while it is over the seat; +inf when it never is."""
+    seat = _seat_top(model)
+    if seat is None:
+        return math.inf
+    top, x0, x1 = seat
+    spheres = [g for g in model.spec.contact_geometry if g.name == "butt"]
+    body = spheres[0].body if spheres else "pelvis"
+    point = spheres[0].location if spheres else model.spec.body("pelvis").mass_center
+    idx = np.array([model.body_index(body)], dtype=np.int32)
+    pt = np.ascontiguousarray(np.reshape(point, (1, 3)), dtype=float)
+    out, least = np.empty((1, 3)), math.inf
+    step = max(1, rec.t.size // 300)
+    for i in range(0, rec.t.size, step):
+        if np.isfinite(rec.q[i]).all():
+            model._sys.station_positions(np.ascontiguousarray(rec.q[i]), idx, pt, out)
+            if x0 <= out[0, 0] <= x1:
+                least = min(least, out[0, 1] - top)
+    return least
+
+
+def _recorded_fitness(sol) -> Optional[float]:
+    import json
+    try:
+        info = json.loads((sol.folder / "best_measures.json").read_text())
+        return float(info["fitness"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def solution_checks(a) -> list:
+    """The per-solution checks of one :class:`~stsbio.study.analysis.Analysis`."""
+    rp, m = a.replay, a.metrics
+    ev, rec, model = rp.evaluation, rp.evaluation.record, rp.model
+    sim = rp.setup.scenario["simulation"]
+    out = []
+    h = rec.pelvis_height
+    w = rec.t >= STAND_FROM
+    ran = not ev.terminated_early and ev.status == "completed"
+    low = float(np.nanmin(h[w])) if w.any() and np.isfinite(h[w]).any() else math.nan
+    out.append(Check("stands", f"pelvis >= {STAND_HEIGHT} m from {STAND_FROM} s to the end",
+                     bool(ran and low >= STAND_HEIGHT), f"lowest {low:.3f} m"))
+    out.append(Check("no fall", f"runs the full {sim['duration']:g} s (COM above "
+                     f"{sim['fall_height']} m, no blow-up)", bool(ran),
+                     f"{ev.status}, ended at {ev.end_time:.3f} s"
+                     + (f": {ev.message}" if ev.message else "")))
+    clear = _butt_clearance(model, rec)
+    out.append(Check("stays on the chair", "butt sphere centre never below the seat's top",
+                     bool(clear >= 0.0), "never over the seat" if math.isinf(clear)
+                     else f"least clearance {clear * 1000:.0f} mm"))
+    rec_fit = _recorded_fitness(rp.solution)
+    if rec_fit is not None:
+        same = abs(ev.fitness - rec_fit) <= 1e-3 * max(1.0, abs(rec_fit))
+        out.append(Check("replay reproduces the optimization", "replayed fitness = the "
+                         "results folder's best_measures.json", bool(same),
+                         f"replayed {ev.fitness:.6g}, recorded {rec_fit:.6g}"))
+    out.append(Check("rise detected", "one rise found in the pelvis height",
+                     bool(a.rise_detected), f"{a.events.start:.2f}-{a.events.end:.2f} s"))
+    g = m["peak_grf_bw"]
+    out.append(Check("peak vertical GRF", f"{GRF_RANGE[0]}-{GRF_RANGE[1]} BW",
+                     bool(GRF_RANGE[0] <= g <= GRF_RANGE[1]), f"{g:.2f} BW"))
+    e = m["metabolic_energy_J"]
+    out.append(Check("metabolic energy", f"{ENERGY_RANGE[0]:.0f}-{ENERGY_RANGE[1]:.0f} J",
+                     bool(ENERGY_RANGE[0] <= e <= ENERGY_RANGE[1]), f"{e:.0f} J"))
+    k = m["peak_knee_load_bw"]
+    out.append(Check("knee load reported", "peak knee load in BW", bool(math.isfinite(k)),
+                     f"{k:.2f} BW"))
+    s = rp.condition.strategy
+    names = list(model.coordinate_names)
+    if s in ("AP", "TP"):
+        r, l = m["peak_push_off_r_bw"], m["peak_push_off_l_bw"]
+        out.append(Check("uses the hands", f"peak push-off >= {PUSH_OFF_MIN} BW per arm",
+                         bool(min(r, l) >= PUSH_OFF_MIN), f"right {r:.3f}, left {l:.3f} BW"))
+    elif s == "AS":
+        gains = []
+        for side in "rl":
+            c = f"arm_flex_{side}"
+            if c in names:
+                seg = a.time_angles[c][(a.time_angles.index >= a.events.start)
+                                       & (a.time_angles.index <= a.events.end)]
+                gains.append(float(seg.max() - seg.iloc[0]) if len(seg) else math.nan)
+        out.append(Check("flexes the shoulders", f"arm_flex rises >= {SHOULDER_FLEX_MIN} deg "
+                         "during the rise (both arms)",
+                         bool(gains and min(gains) >= SHOULDER_FLEX_MIN) if gains else None,
+                         ", ".join(f"{x:+.0f} deg" for x in gains) or "model has no arms"))
+    elif s == "AC":
+        dev = []
+        for c in names:
+            if c.startswith(("arm_flex", "arm_add", "arm_rot", "elbow_flex")):
+                q0 = rp.setup.initial_q.get(c, rec.q[0, names.index(c)])
+                dev.append(float(np.nanmax(np.abs(np.degrees(rec.q[:, names.index(c)] - q0)))))
+        out.append(Check("keeps the arms crossed", f"arm angles within +-{CROSSED_HALF_RANGE:g}"
+                         " deg of the seated ones", bool(max(dev) <= CROSSED_HALF_RANGE)
+                         if dev else None, f"largest change {max(dev):.0f} deg" if dev
+                         else "model has no arms"))
+    return out
+
+
+def study_checks(analyses: dict, strategies) -> list:
+    """Adaptation checks across conditions; ``analyses``: ``"AP_low"`` -> Analysis."""
+    def metric(s, c, k):
+        a = analyses.get(f"{s}_{c}")
+        return a.metrics[k] if a is not None else None
+    out = []
+    for s in strategies:
+        n, lo = metric(s, "normal", "metabolic_energy_J"), metric(s, "low", "metabolic_energy_J")
+        out.append(Check(f"{s}: low seat costs more", "metabolic energy low > normal",
+                         None if n is None or lo is None else bool(lo > n),
+                         "needs both solutions" if n is None or lo is None
+                         else f"{n:.0f} -> {lo:.0f} J ({100 * (lo - n) / n:+.0f} %)"))
+        n, u = metric(s, "normal", "peak_knee_load_bw"), metric(s, "unloaded", "peak_knee_load_bw")
+        out.append(Check(f"{s}: unloading lowers the knee load",
+                         f"peak knee load unloaded <= {1 - KNEE_UNLOAD:.0%} of normal",
+                         None if n is None or u is None else bool(u <= (1 - KNEE_UNLOAD) * n),
+                         "needs both solutions" if n is None or u is None
+                         else f"{n:.2f} -> {u:.2f} BW ({100 * (u - n) / n:+.0f} %)"))
+    loads = {s: metric(s, "normal", "peak_knee_load_bw") for s in strategies}
+    if "AP" in strategies:
+        have = all(v is not None for v in loads.values()) and len(loads) == 4
+        low = min(loads, key=lambda s: loads[s]) if have else None
+        out.append(Check("AP: lowest knee load at the normal seat", "AP's peak knee load is "
+                         "the lowest of the four", bool(low == "AP") if have else None,
+                         ", ".join(f"{s} {v:.2f}" for s, v in loads.items()) + " BW" if have
+                         else "needs all four normal-seat solutions"))
+    return out

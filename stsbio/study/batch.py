@@ -1,0 +1,99 @@
+"""``stsbio study --optimize``: regenerate a study's solutions from scratch, as a batch.
+
+Normal-seat conditions run first; the low-seat and knee-unloading ones warm-start from
+``results/<S>_normal/best.par`` (their scenario's ``init``).  Each condition's folder gets
+``command.txt`` (the command, appended per session) and ``wall_time`` (seconds, summed over
+sessions); rerunning the same command resumes from the checkpoints, and a finished
+condition is skipped.
+"""
+from __future__ import annotations
+
+import json
+import shlex
+import socket
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+from typing import Callable, Optional
+
+from ..atomic import atomic_write_text
+from .definition import StudyError
+
+__all__ = ["optimize_study"]
+
+
+def _finished(folder: Path, runs: int) -> bool:
+    folders = [folder] if runs == 1 else [folder / f"seed_{k}" for k in range(1, runs + 1)]
+    for f in folders:
+        try:
+            if json.loads((f / "status.json").read_text()).get("state") != "finished":
+                return False
+        except (OSError, ValueError):
+            return False
+    return True
+
+
+def _wall(folder: Path) -> float:
+    try:
+        return float((folder / "wall_time").read_text().split()[0])
+    except (OSError, ValueError, IndexError):
+        return 0.0
+
+
+def optimize_study(study, *, runs: int = 1, scheduler: Optional[str] = None,
+                   max_generations: Optional[int] = None, workers: Optional[int] = None,
+                   evaluator: Optional[str] = None, progress: bool = True,
+                   conditions=None, log: Optional[Callable[[str], None]] = print,
+                   command: Optional[str] = None) -> dict:
+    """Optimize every condition (or those keyed in ``conditions``); returns key -> seconds."""
+    from ..scenario import load_scenario, optimize_scenario
+    say = log or (lambda s: None)
+    kind = evaluator or ("dask" if scheduler else None)
+    cmd = command or " ".join(shlex.quote(a) for a in sys.argv)
+    walls = {}
+    for c in study.ordered_for_optimization():
+        if conditions is not None and c.key not in conditions:
+            continue
+        folder = c.solution
+        if _finished(folder, runs):
+            say(f"{c.key}: finished earlier, skipped ({folder})")
+            continue
+        sc = load_scenario(c.scenario)
+        init = sc.path(sc["controller"]["init"])
+        if init is not None and not init.exists():
+            raise StudyError(f"{c.scenario}: [controller] init {init} does not exist: "
+                             f"optimize {c.strategy}_normal first")
+        folder.mkdir(parents=True, exist_ok=True)
+        stamp = datetime.now().isoformat(timespec="seconds")
+        with open(folder / "command.txt", "a", encoding="utf-8") as f:
+            f.write(f"{stamp} {socket.gethostname()}: {cmd}\n")
+        say(f"{c.key}: optimizing into {folder}")
+        t0 = time.perf_counter()
+        kw = {}
+        if scheduler:
+            kw["evaluator"] = scheduler   # a dask address, "tcp://host:port"
+        elif kind:
+            kw["evaluator"] = kind
+        optimize_scenario(sc, folder, seeds=tuple(range(1, runs + 1)), workers=workers,
+                          resume=True, max_generations=max_generations,
+                          progress=progress, **kw)
+        spent = time.perf_counter() - t0
+        total = _wall(folder) + spent
+        atomic_write_text(folder / "wall_time", f"{total:.1f} s (this session {spent:.1f} s)\n")
+        if runs > 1:
+            _promote_best(folder, runs)
+        walls[c.key] = spent
+        say(f"{c.key}: {spent:.0f} s this session, {total:.0f} s in all")
+    return walls
+
+
+def _promote_best(folder: Path, runs: int) -> None:
+    """Copy the best seed's best.par to the condition folder (what warm starts read)."""
+    import shutil
+    from .replay import find_solution
+    sol = find_solution(folder)
+    if sol is not None and sol.folder != folder:
+        shutil.copyfile(sol.par, folder / "best.par.tmp")
+        (folder / "best.par.tmp").replace(folder / "best.par")
+

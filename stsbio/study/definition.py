@@ -1,0 +1,165 @@
+"""Study definitions (``studies/<name>/study.toml``) and where the shipped studies live.
+
+A study file::
+
+    name = "sts3d"
+    title = "MCFB1 arm strategies (thesis sections 3.3-3.6)"
+    [report]
+    thesis = true                      # show the thesis's Table 3 beside ours
+    differences = "why ours may differ" # free text the report prints
+    [[conditions]]
+    strategy = "AC"                    # AC | AS | AP | TP
+    condition = "normal"               # normal | low | unloaded
+    scenario = "AC_normal.toml"        # relative to the study folder
+    solution = "results/AC_normal"     # the optimization's results folder
+    thesis = "AC_normal"               # optional: the thesis row it is compared with
+
+Paths are relative to the study file's folder.  Shipped studies are found in a checkout
+(``<repo>/studies``) and in an installed package (``stsbio/studies``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional, Union
+
+from ..errors import StsbioError
+
+__all__ = ["StudyError", "StudyCondition", "Study", "load_study", "resolve_study",
+           "shipped_studies_dir", "STRATEGIES", "CONDITIONS"]
+
+STRATEGIES = ("AC", "AS", "AP", "TP")
+CONDITIONS = ("normal", "low", "unloaded")
+_CONDITION_KEYS = {"strategy", "condition", "scenario", "solution", "thesis"}
+_REPORT_KEYS = {"thesis", "differences"}
+
+
+class StudyError(StsbioError, ValueError):
+    """A malformed study file; names the file and the key."""
+
+
+@dataclass(frozen=True)
+class StudyCondition:
+    strategy: str
+    condition: str
+    scenario: Path
+    solution: Path
+    thesis: Optional[str] = None   # the thesis's row (``AC_normal``), None: none
+
+    @property
+    def key(self) -> str:
+        return f"{self.strategy}_{self.condition}"
+
+
+@dataclass
+class Study:
+    name: str
+    title: str
+    root: Path
+    conditions: list
+    show_thesis: bool = True
+    differences: str = ""
+    source: Optional[Path] = None
+    strategies: list = field(default_factory=list)
+
+    def __post_init__(self):
+        if not self.strategies:
+            seen = []
+            for c in self.conditions:
+                if c.strategy not in seen:
+                    seen.append(c.strategy)
+            self.strategies = seen
+
+    def condition(self, strategy: str, condition: str) -> Optional[StudyCondition]:
+        for c in self.conditions:
+            if c.strategy == strategy and c.condition == condition:
+                return c
+        return None
+
+    def ordered_for_optimization(self) -> list:
+        """Normal-seat conditions first (the others warm-start from them)."""
+        return sorted(self.conditions, key=lambda c: (c.condition != "normal",
+                                                      CONDITIONS.index(c.condition)
+                                                      if c.condition in CONDITIONS else 9))
+
+
+def shipped_studies_dir() -> Path:
+    """``stsbio/studies`` when installed, ``<repo>/studies`` in a checkout."""
+    here = Path(__file__).resolve().parent.parent
+    for candidate in (here / "studies", here.parent / "studies"):
+        if candidate.is_dir():
+            return candidate
+    raise StudyError("stsbio's shipped studies folder (studies) is missing from this install")
+
+
+def resolve_study(name_or_path: Union[str, Path]) -> Path:
+    """A study.toml path: an existing file, a folder holding study.toml, or the name of a
+    shipped study (``sts3d``, ``planar``)."""
+    p = Path(name_or_path)
+    if p.is_file():
+        return p
+    if p.is_dir() and (p / "study.toml").is_file():
+        return p / "study.toml"
+    if p.parent == Path("."):
+        try:
+            shipped = shipped_studies_dir() / p.name / "study.toml"
+        except StudyError:
+            shipped = None
+        if shipped is not None and shipped.is_file():
+            return shipped
+    try:
+        known = sorted(d.name for d in shipped_studies_dir().iterdir()
+                       if (d / "study.toml").is_file())
+    except StudyError:
+        known = []
+    raise FileNotFoundError(f"{name_or_path}: no such study file or folder, and not a shipped "
+                            f"study (shipped: {', '.join(known) or 'none'})")
+
+
+def load_study(name_or_path: Union[str, Path]) -> Study:
+    try:
+        import tomllib
+    except ImportError:  # Python 3.10
+        import tomli as tomllib
+    path = resolve_study(name_or_path)
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as err:
+        raise StudyError(f"{path}: not valid TOML: {err}") from None
+    root = path.resolve().parent
+    unknown = sorted(set(raw) - {"name", "title", "report", "conditions"})
+    if unknown:
+        raise StudyError(f"{path}: unknown top-level key(s) {unknown}; known: name, title, "
+                         "report, conditions")
+    report = raw.get("report", {})
+    if not isinstance(report, dict) or set(report) - _REPORT_KEYS:
+        raise StudyError(f"{path}: [report] unknown key(s) {sorted(set(report) - _REPORT_KEYS)}"
+                         f"; known: {sorted(_REPORT_KEYS)}")
+    items = raw.get("conditions")
+    if not isinstance(items, list) or not items:
+        raise StudyError(f"{path}: at least one [[conditions]] table is required")
+    conditions, seen = [], set()
+    for i, c in enumerate(items, start=1):
+        where = f"{path}: [[conditions]] #{i}"
+        bad = sorted(set(c) - _CONDITION_KEYS)
+        if bad:
+            raise StudyError(f"{where}: unknown key(s) {bad}; known: {sorted(_CONDITION_KEYS)}")
+        for k in ("strategy", "condition", "scenario", "solution"):
+            if not isinstance(c.get(k), str) or not c.get(k):
+                raise StudyError(f"{where}: {k} is required (a string)")
+        if c["strategy"] not in STRATEGIES:
+            raise StudyError(f"{where}: strategy = {c['strategy']!r}: expected one of "
+                             f"{list(STRATEGIES)}")
+        if c["condition"] not in CONDITIONS:
+            raise StudyError(f"{where}: condition = {c['condition']!r}: expected one of "
+                             f"{list(CONDITIONS)}")
+        key = (c["strategy"], c["condition"])
+        if key in seen:
+            raise StudyError(f"{where}: {key[0]}_{key[1]} is listed twice")
+        seen.add(key)
+        conditions.append(StudyCondition(
+            c["strategy"], c["condition"], root / c["scenario"], root / c["solution"],
+            c.get("thesis", f"{c['strategy']}_{c['condition']}") or None))
+    return Study(str(raw.get("name", root.name)), str(raw.get("title", root.name)), root,
+                 conditions, bool(report.get("thesis", True)),
+                 str(report.get("differences", "")), path)

@@ -1,0 +1,236 @@
+"""``stsbio study``: replay every condition's solution and write the study report.
+
+Layout of the output folder::
+
+    index.html                      the report (tables, checks, figures, notes)
+    table3.csv  table3.md           Table 3, ours beside the thesis's
+    acceptance.csv                  every check, per solution and across conditions
+    summary.json                    per condition: solution state, metrics, checks
+    kinematics/<S>_<C>.csv          101 rows (0-100 % of the rise), degrees, Rajagopal2016 signs
+    motion/<S>_<C>_frames.png       thesis Figure 2 frames;  motion/<S>_<C>.gif  animation
+    opensim/<S>_<C>.osim  .mot      the model with its chair and the motion (OpenSim GUI)
+    figures/<S>_angles.png  _activations.png  _forces.png   (Figures 3-5 style)
+    figures/figure7.png             Figure 7's variables across conditions
+
+A condition without a solution is listed as "not optimized yet"; one whose replay fails
+is listed with the error.  Neither is skipped silently, nothing is made up.
+"""
+from __future__ import annotations
+
+import html
+import json
+import math
+import time
+from pathlib import Path
+from typing import Callable, Optional
+
+import numpy as np
+import pandas as pd
+
+from ..atomic import atomic_write_text
+from .acceptance import solution_checks, study_checks
+from .analysis import KINEMATICS_COLUMNS, analyze
+from .replay import find_solution, replay
+from .table3 import THESIS_SOURCE, table3_frame, table3_html, table3_markdown, write_table3
+
+__all__ = ["write_study_report", "StudyReport", "NOT_OPTIMIZED"]
+
+NOT_OPTIMIZED = "not optimized yet"
+
+
+class StudyReport(dict):
+    """What was written: ``analyses``, ``states``, ``checks``, ``table3``, ``index``."""
+
+
+def _write_kinematics(a, path: Path) -> None:
+    cols = [c for c in a.time_angles.columns]
+    df = a.normalized[cols].copy()
+    df.insert(0, "time_s", np.linspace(a.events.start, a.events.end, len(df)))
+    atomic_write_text(path, df.reset_index().to_csv(index=False, float_format="%.6g"))
+
+
+def _write_opensim(a, folder: Path) -> None:
+    from ..io import write_storage
+    from ..osim import write_osim
+    from ..scenario.optimization import compact
+    model = a.replay.model
+    write_osim(model.spec, folder / f"{a.key}.osim")
+    tr = compact(a.replay.evaluation.trajectory)
+    coords = list(model.coordinate_names)
+    df = tr.to_dataframe(coords)
+    for c in coords:
+        if c in tr.rotational:
+            df[c] = np.degrees(df[c].to_numpy())
+    write_storage(folder / f"{a.key}.mot", df, name=a.key, in_degrees=True)
+
+
+def _checks_html(checks) -> str:
+    rows = "".join(f"<tr class='{c.label.lower().replace('/', '')}'><td>{html.escape(c.name)}"
+                   f"</td><td>{html.escape(c.requirement)}</td><td>{c.label}</td>"
+                   f"<td>{html.escape(c.value)}</td></tr>" for c in checks)
+    return ("<table><tr><th>check</th><th>requirement</th><th>result</th><th>measured</th>"
+            f"</tr>{rows}</table>")
+
+
+def _img(rel: str, alt: str) -> str:
+    return f"<a href='{rel}'><img src='{rel}' alt='{html.escape(alt)}'></a>"
+
+
+_CSS = """body{font-family:sans-serif;max-width:1400px;margin:1em auto;padding:0 1em}
+table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #bbb;padding:3px 7px;
+font-size:13px;vertical-align:top}th{background:#eee}.fail td{background:#fdd}
+.pass td:nth-child(3){color:#060}.na td:nth-child(3){color:#777}.missing td{color:#777}
+small.thesis{color:#555}img{max-width:100%;border:1px solid #ddd;margin:4px 0}
+pre{white-space:pre-wrap;background:#f6f6f6;padding:.6em}"""
+
+
+def _page(study, frame, states, checks, across, analyses, figs, wall) -> str:
+    parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(study.title)}"
+             f"</title><style>{_CSS}</style></head><body>",
+             f"<h1>{html.escape(study.title)}</h1>",
+             f"<p>Study <code>{html.escape(str(study.source))}</code>: {len(study.conditions)} "
+             f"conditions, {sum(1 for s in states.values() if s == 'replayed')} replayed "
+             f"(wall time {wall:.0f} s). Thesis values: {html.escape(THESIS_SOURCE)}.</p>",
+             "<h2>Table 3</h2>", table3_html(frame),
+             "<p>Metabolic energy: Wang2012 over the whole simulation, basal included. Push-off:"
+             " both arms' hand and forearm forces on chair and legs summed. Knee load: the "
+             "reaction of all forces (muscles included) on the tibia, larger knee. Peaks from "
+             "movement onset on. Files: <a href='table3.csv'>table3.csv</a>, "
+             "<a href='table3.md'>table3.md</a>.</p>",
+             "<h2>Acceptance across conditions</h2>", _checks_html(across)]
+    if study.differences.strip():
+        parts += ["<h2>Where ours differ from the thesis, and why</h2>",
+                  f"<pre>{html.escape(study.differences.strip())}</pre>"]
+    diffs = _differences(frame)
+    if diffs:
+        parts += ["<p>Differences of more than 25 % from the thesis:</p><ul>"
+                  + "".join(f"<li>{html.escape(d)}</li>" for d in diffs) + "</ul>"]
+    if "figure7" in figs:
+        parts += ["<h2>Figure 7 variables</h2>", _img(figs["figure7"], "figure 7")]
+    for c in study.conditions:
+        parts.append(f"<h2 id='{c.key}'>{c.key}</h2>")
+        if states[c.key] != "replayed":
+            parts.append(f"<p class='missing'><b>{html.escape(states[c.key])}</b> "
+                         f"(solution folder <code>{html.escape(str(c.solution))}</code>)</p>")
+            continue
+        a = analyses[c.key]
+        sol = a.replay.solution
+        m = a.metrics
+        parts.append(f"<p>Solution <code>{html.escape(str(sol.par))}</code>; fitness "
+                     f"{m['fitness']:.4g}; rise {m['rise_start_s']:.2f}-{m['rise_end_s']:.2f} s,"
+                     f" seat-off {m['seat_off_s']:.2f} s, state transition "
+                     f"{m['state_transition_s']:.2f} s. <a href='kinematics/{c.key}.csv'>"
+                     f"kinematics</a>, <a href='opensim/{c.key}.mot'>.mot</a> with "
+                     f"<a href='opensim/{c.key}.osim'>.osim</a>"
+                     + (f", <a href='motion/{c.key}.gif'>animation</a>" if f"{c.key}.gif"
+                        in figs else "") + ".</p>")
+        parts.append(_checks_html(checks[c.key]))
+        if f"{c.key}_frames" in figs:
+            parts.append(_img(figs[f"{c.key}_frames"], f"{c.key} frames"))
+    for s in study.strategies:
+        keys = [k for k in figs if k.startswith(f"curves_{s}_")]
+        if keys:
+            parts.append(f"<h2>{s}: time-normalized curves</h2>")
+            parts += [_img(figs[k], k) for k in keys]
+    parts.append("</body></html>")
+    return "\n".join(parts)
+
+
+def _differences(frame) -> list:
+    out = []
+    for r in frame.itertuples(index=False):
+        for what, ours, thesis, unit in (
+                ("metabolic energy", r.metabolic_energy_J, r.thesis_metabolic_energy_J, "J"),
+                ("peak push-off", r.peak_push_off_bw, r.thesis_peak_push_off_bw, "BW"),
+                ("peak knee load", r.peak_knee_load_bw, r.thesis_peak_knee_load_bw, "BW")):
+            if math.isfinite(ours) and math.isfinite(thesis) and thesis and \
+                    abs(ours - thesis) > 0.25 * abs(thesis):
+                out.append(f"{r.strategy} {r.condition}: {what} {ours:.3g} {unit} vs the "
+                           f"thesis's {thesis:.3g} {unit} ({100 * (ours - thesis) / thesis:+.0f} %)")
+    return out
+
+
+def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 20.0,
+                       log: Optional[Callable[[str], None]] = print) -> StudyReport:
+    """Replay every solution of ``study`` and write the report into ``out_dir``."""
+    from . import figures
+    from .animation import write_gif
+    from .stick import Skeleton
+    say = log or (lambda s: None)
+    out = Path(out_dir)
+    for sub in ("kinematics", "motion", "opensim", "figures"):
+        (out / sub).mkdir(parents=True, exist_ok=True)
+    wall0 = time.perf_counter()
+    analyses, states, checks, figs = {}, {}, {}, {}
+    for c in study.conditions:
+        sol = find_solution(c.solution)
+        if sol is None:
+            states[c.key] = NOT_OPTIMIZED
+            say(f"{c.key}: {NOT_OPTIMIZED} ({c.solution})")
+            continue
+        t0 = time.perf_counter()
+        try:
+            a = analyze(replay(c, sol))
+        except Exception as err:  # shown in the report, never hidden
+            states[c.key] = f"replay failed: {type(err).__name__}: {err}"
+            say(f"{c.key}: {states[c.key]}")
+            continue
+        analyses[c.key], states[c.key] = a, "replayed"
+        checks[c.key] = solution_checks(a)
+        _write_kinematics(a, out / "kinematics" / f"{c.key}.csv")
+        _write_opensim(a, out / "opensim")
+        sk = Skeleton(a.replay.model)
+        figures.motion_frames(a, out / "motion" / f"{c.key}_frames.png", sk)
+        figs[f"{c.key}_frames"] = f"motion/{c.key}_frames.png"
+        if animation:
+            write_gif(a, out / "motion" / f"{c.key}.gif", fps=fps, skeleton=sk)
+            figs[f"{c.key}.gif"] = f"motion/{c.key}.gif"
+        fails = [k.name for k in checks[c.key] if k.passed is False]
+        say(f"{c.key}: replayed {sol.par.name} in {time.perf_counter() - t0:.1f} s; "
+            + (f"FAILS {', '.join(fails)}" if fails else "all checks pass"))
+    for s in study.strategies:
+        per = {c.condition: analyses[c.key] for c in study.conditions
+               if c.strategy == s and c.key in analyses}
+        if per:
+            for g in figures.GROUPS:
+                rel = f"figures/{s}_{g}.png"
+                figures.strategy_curves(s, per, g, out / rel)
+                figs[f"curves_{s}_{g}"] = rel
+    if analyses:
+        figures.figure7(analyses, study.strategies, out / "figures" / "figure7.png")
+        figs["figure7"] = "figures/figure7.png"
+    across = study_checks(analyses, study.strategies)
+    frame = table3_frame(study, analyses, states)
+    write_table3(frame, out / "table3.csv")
+    atomic_write_text(out / "table3.md", table3_markdown(frame))
+    rows = [dict(scope=k, check=x.name, requirement=x.requirement, result=x.label,
+                 measured=x.value) for k, xs in checks.items() for x in xs]
+    rows += [dict(scope="study", check=x.name, requirement=x.requirement, result=x.label,
+                  measured=x.value) for x in across]
+    rows += [dict(scope=c.key, check="solution", requirement="a replayable solution",
+                  result="FAIL", measured=states[c.key]) for c in study.conditions
+             if states[c.key] != "replayed"]
+    atomic_write_text(out / "acceptance.csv", pd.DataFrame(
+        rows, columns=["scope", "check", "requirement", "result", "measured"]).to_csv(index=False))
+    wall = time.perf_counter() - wall0
+    summary = {c.key: {"solution": states[c.key],
+                       "metrics": analyses[c.key].metrics if c.key in analyses else None,
+                       "checks": {x.name: x.label for x in checks.get(c.key, [])}}
+               for c in study.conditions}
+    atomic_write_text(out / "summary.json", json.dumps(
+        {"study": study.name, "wall_time_s": wall, "conditions": summary,
+         "across": {x.name: x.label for x in across}}, indent=2, default=_json) + "\n")
+    atomic_write_text(out / "index.html",
+                      _page(study, frame, states, checks, across, analyses, figs, wall))
+    say(f"report: {out / 'index.html'} ({wall:.0f} s)")
+    return StudyReport(analyses=analyses, states=states, checks=checks, across=across,
+                       table3=frame, index=out / "index.html", figures=figs)
+
+
+def _json(v):
+    if isinstance(v, (np.floating, np.integer)):
+        return v.item()
+    return str(v)
+
+
+assert all(isinstance(c, str) for c in KINEMATICS_COLUMNS)

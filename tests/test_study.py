@@ -1,0 +1,163 @@
+"""The study replay and report (issue 7): planar report, sts3d missing rows, --optimize."""
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from stsbio.study import StudyError, load_study, resolve_study
+from stsbio.study.definition import shipped_studies_dir
+from stsbio.study.replay import find_solution
+from stsbio.study.report import NOT_OPTIMIZED, write_study_report
+
+PLANAR = load_study("planar")
+
+
+def _tiny_scenario_toml(tmp: Path, seat: str = "normal", init: str | None = None) -> str:
+    from stsbio.scenario import load_scenario
+    base = load_scenario(PLANAR.conditions[0].scenario)
+    sc = base.with_changes(
+        simulation={"duration": 0.2, "fall_after": 0.1}, chair={"seat": seat},
+        pose={"seat": seat}, optimizer={"popsize": 4, "max_generations": 2},
+        controller={"init": init or str(base.path(base["controller"]["init"]).resolve())})
+    return sc.to_toml()
+
+
+def _tiny_study(tmp: Path, conditions=("normal",)) -> Path:
+    lines = ['name = "tiny"', 'title = "tiny planar study"']
+    for c in conditions:
+        init = None if c == "normal" else "results/AC_normal/best.par"
+        (tmp / f"AC_{c}.toml").write_text(_tiny_scenario_toml(tmp, "low" if c == "low"
+                                                              else "normal", init))
+        lines += ["[[conditions]]", 'strategy = "AC"', f'condition = "{c}"',
+                  f'scenario = "AC_{c}.toml"', f'solution = "results/AC_{c}"']
+    (tmp / "study.toml").write_text("\n".join(lines) + "\n")
+    return tmp / "study.toml"
+
+
+@pytest.fixture(scope="module")
+def planar_report(tmp_path_factory):
+    study = PLANAR
+    if find_solution(study.conditions[0].solution) is None:
+        # no shipped planar solution here: make a tiny one
+        from stsbio.study.batch import optimize_study
+        tmp = tmp_path_factory.mktemp("tiny")
+        study = load_study(_tiny_study(tmp))
+        optimize_study(study, evaluator="serial", progress=False, log=None)
+    out = tmp_path_factory.mktemp("report")
+    return study, out, write_study_report(study, out, fps=10, log=None)
+
+
+def test_locator_finds_shipped_studies():
+    assert resolve_study("planar") == shipped_studies_dir() / "planar" / "study.toml"
+    assert len(load_study("sts3d").conditions) == 12
+    with pytest.raises(FileNotFoundError, match="shipped: .*planar"):
+        resolve_study("no_such_study")
+
+
+def test_bad_study_file_names_file_and_key(tmp_path):
+    p = tmp_path / "study.toml"
+    p.write_text('[[conditions]]\nstrategy = "XX"\ncondition = "normal"\nscenario = "a.toml"\n'
+                 'solution = "r"\n')
+    with pytest.raises(StudyError, match=r"study.toml: \[\[conditions\]\] #1: strategy"):
+        load_study(p)
+    p.write_text('bogus = 1\n')
+    with pytest.raises(StudyError, match="bogus"):
+        load_study(p)
+
+
+def test_table3_matches_replayed_measures(planar_report):
+    study, out, rep = planar_report
+    t3 = pd.read_csv(out / "table3.csv")
+    for col in ("strategy", "condition", "solution", "metabolic_energy_J",
+                "thesis_metabolic_energy_J", "peak_push_off_bw", "thesis_peak_push_off_bw",
+                "peak_knee_load_bw", "thesis_peak_knee_load_bw"):
+        assert col in t3.columns
+    row = t3.iloc[0]
+    a = rep["analyses"][study.conditions[0].key]
+    assert row.solution == "replayed"
+    # the energy is the Wang2012 measure of the scenario (whole simulation, basal included)
+    ev = a.replay.evaluation
+    assert row.metabolic_energy_J == pytest.approx(ev.values["Wang2012"], rel=1e-5)
+    assert row.peak_knee_load_bw == pytest.approx(a.metrics["peak_knee_load_bw"], rel=1e-5)
+    assert 0.5 < row.peak_knee_load_bw < 50
+    assert math.isnan(row.peak_push_off_bw)         # AC: no push-off reported
+    assert row.thesis_metabolic_energy_J == pytest.approx(1192.0)
+    assert row.thesis_peak_knee_load_bw == pytest.approx(6.01)
+
+
+def test_kinematics_csv_shape_and_signs(planar_report):
+    study, out, rep = planar_report
+    k = pd.read_csv(out / "kinematics" / f"{study.conditions[0].key}.csv")
+    assert len(k) == 101
+    assert k["percent"].iloc[0] == 0 and k["percent"].iloc[-1] == 100
+    for c in ("pelvis_tilt", "lumbar_extension", "hip_flexion_r", "knee_angle_r",
+              "ankle_angle_r", "arm_flex_r", "elbow_flex_r"):
+        assert c in k.columns
+    # seated at 0 %: hip and knee flexed (positive, Rajagopal2016), about 90 deg at the knee
+    assert k["knee_angle_r"].iloc[0] > 45 and k["hip_flexion_r"].iloc[0] > 30
+    # and the model's own knee angle is negative in flexion
+    a = rep["analyses"][study.conditions[0].key]
+    q0 = a.replay.evaluation.record.coordinate("knee_angle_r")[0]
+    assert q0 < 0
+    assert k["arm_flex_r"].isna().all()            # the planar model has no arms
+
+
+def test_figures_and_outputs_written(planar_report):
+    study, out, rep = planar_report
+    key = study.conditions[0].key
+    for rel in (f"motion/{key}_frames.png", f"motion/{key}.gif", "figures/figure7.png",
+                "figures/AC_angles.png", "figures/AC_activations.png", "figures/AC_forces.png",
+                f"opensim/{key}.mot", f"opensim/{key}.osim", "index.html", "acceptance.csv",
+                "table3.md", "summary.json"):
+        p = out / rel
+        assert p.is_file() and p.stat().st_size > 200, rel
+    assert (out / "figures/figure7.png").read_bytes()[:4] == b"\x89PNG"
+    from stsbio.io import read_storage
+    mot = read_storage(out / "opensim" / f"{key}.mot")
+    assert "knee_angle_r" in mot.columns and mot.attrs.get("in_degrees", True)
+    acc = pd.read_csv(out / "acceptance.csv", keep_default_na=False)
+    assert {"stands", "no fall", "peak vertical GRF", "metabolic energy"} <= set(acc["check"])
+    assert set(acc["result"]) <= {"pass", "FAIL", "n/a"}
+
+
+def test_sts3d_missing_solutions_are_listed(tmp_path):
+    study = load_study("sts3d")
+    study.conditions = [dataclasses.replace(c, solution=tmp_path / "none" / c.key)
+                        for c in study.conditions]
+    rep = write_study_report(study, tmp_path / "out", animation=False, log=None)
+    t3 = pd.read_csv(tmp_path / "out" / "table3.csv")
+    assert len(t3) == 12 and (t3["solution"] == NOT_OPTIMIZED).all()
+    assert t3["metabolic_energy_J"].isna().all()    # never made up
+    assert t3.loc[(t3.strategy == "AP") & (t3.condition == "low"),
+                  "thesis_peak_push_off_bw"].item() == pytest.approx(0.238)
+    page = (tmp_path / "out" / "index.html").read_text()
+    assert page.count(NOT_OPTIMIZED) >= 12
+    acc = pd.read_csv(tmp_path / "out" / "acceptance.csv")
+    assert (acc[acc.check == "solution"]["result"] == "FAIL").sum() == 12
+    assert all(c.passed is None for c in rep["across"])
+
+
+def test_optimize_wiring_warm_starts_and_documents(tmp_path):
+    from stsbio.cli import main
+    from stsbio.control import ParameterSet
+    study_file = _tiny_study(tmp_path, ("normal", "low"))
+    rc = main(["study", "--study", str(study_file), "--out", str(tmp_path / "rep"),
+               "--optimize", "--serial", "--max-generations", "2", "--no-animation"])
+    assert rc == 0
+    for c in ("normal", "low"):
+        f = tmp_path / "results" / f"AC_{c}"
+        assert (f / "best.par").is_file() and (f / "scenario.toml").is_file()
+        assert "study" in (f / "command.txt").read_text()
+        assert float((f / "wall_time").read_text().split()[0]) > 0
+    # the low seat started from the normal seat's best
+    init = ParameterSet.read_par(tmp_path / "results" / "AC_low" / "init.par")
+    best = ParameterSet.read_par(tmp_path / "results" / "AC_normal" / "best.par")
+    n = "P1.duration"
+    assert init[n] == pytest.approx(best[n])
+    t3 = pd.read_csv(tmp_path / "rep" / "table3.csv")
+    assert list(t3["solution"]) == ["replayed", "replayed"]
