@@ -19,7 +19,7 @@ def add_parser(sub) -> None:
 
 def describe(scenario_path: str) -> dict:
     from ..control import ReflexController
-    from ..control.reflex_controller import _Wiring
+    from ..control.layout import _Wiring
     from ..scenario import build, load_scenario
     s = build(load_scenario(scenario_path))
     t = s.template
