@@ -189,10 +189,11 @@ def test_compliant_tendons(gait_spec, walk_start):
     # starts in muscle-tendon equilibrium, as OpenSim's equilibrateMuscles
     np.testing.assert_allclose(ft[0], equilibrium_norm_tendon_force(params, a[0], L[0], V[0],
                                                                     strict=False), rtol=1e-12)
-    # the state follows its explicit-form rate g by linearly implicit Euler
+    # the state follows its explicit-form rate g by linearly implicit Euler (the slope of g
+    # is a 1e-6 forward difference, so rounding differs between implementations at ~1e-12)
     dyn = compliant_tendon(params, a, ft, L, V)
     np.testing.assert_allclose(ft[1:], ft[:-1] + 1e-3 * _implicit_rate(params, a, ft, L, V)[:-1],
-                               rtol=1e-12, atol=1e-14)
+                               rtol=1e-11, atol=1e-14)
     tr = res.trajectory
     names = model.muscle_names
     assert len(rec.t) == len(tr)  # called at every step and for the final row

@@ -16,9 +16,10 @@ numba when available (``STSBIO_NUMBA`` not ``0``), else the same code in Python.
 """
 from __future__ import annotations
 
-import os
 
 import numpy as np
+
+from ..jit import compile_kernel
 
 __all__ = ["reflex_tick", "to_csr", "NUMBA"]
 
@@ -89,17 +90,7 @@ def to_csr(G: np.ndarray):
             np.ascontiguousarray(G[rows, cols]))
 
 
-def _load():
-    if os.environ.get("STSBIO_NUMBA", "1").strip().lower() in ("0", "no", "false", "off"):
-        return None
-    try:
-        import numba
-    except ImportError:
-        return None
-    return numba.njit(cache=True, nogil=True, error_model="numpy")(_reflex_tick_py)
-
-
-_compiled = _load()
+_compiled = compile_kernel(_reflex_tick_py)
 NUMBA = _compiled is not None
 #: one control tick (see the module docstring); returns 0
 reflex_tick = _compiled if _compiled is not None else _reflex_tick_py

@@ -26,13 +26,13 @@ tension / F_max, for information).
 from __future__ import annotations
 
 import math
-import os
 import time
 
 import numpy as np
 
 from ..muscles.parameters import TENDON_C1, TENDON_C2, TENDON_C3, MuscleParameters
 from ..muscles.activation import OPENSIM_TANH_STEEPNESS
+from ..jit import compile_kernel, inline
 
 __all__ = ["pack_parameters", "muscle_step", "muscle_step_numpy", "NUMBA", "jit_seconds",
            "ACT", "FT"]
@@ -62,6 +62,52 @@ ACTIVE_FLOOR = 1e-9
 #: the normalized tendon force state stays above the tendon curve's asymptote (-c3) so its
 #: inverse (the tendon length) stays finite after a large explicit step
 FT_FLOOR = -0.9 * TENDON_C3
+
+
+# ----------------------------------------------------- per-muscle pieces (shared)
+@inline
+def active_force_length(P, i, lmn):
+    """DeGrooteFregly2016 active force-length multiplier of muscle i at l_M / l_opt."""
+    x = lmn * P[13, i] + P[14, i]
+    fal = 0.0
+    for k in range(3):
+        z = (x - _B2[k]) / (_B4[k] * x + _B3[k])
+        fal += _B1[k] * math.exp(-0.5 * (z * z))
+    return fal
+
+
+@inline
+def rigid_fiber(P, i, Li, Vi, a):
+    """Rigid tendon: (fiber length, cos pennation, l_M/l_opt, v_M/(v_max l_opt), MTU force
+    multiplier along the fiber) of muscle i."""
+    along = Li - P[3, i]
+    lm = math.sqrt(along * along + P[4, i])
+    cos = along / lm
+    lmn = lm * P[2, i]
+    vmn = Vi * cos * P[5, i]
+    fal = active_force_length(P, i, lmn)
+    fv = _D1 * math.asinh(_D2 * vmn + _D3) + _D4
+    f = fal * fv * a + math.exp(P[8, i] * (lmn - 1.0)) * P[9, i] - P[11, i] + vmn * P[12, i]
+    return lm, cos, lmn, vmn, f
+
+
+@inline
+def compliant_fiber(P, i, Li, a, ft):
+    """Compliant tendon at normalized tendon force ft: (fiber length, cos pennation,
+    l_M/l_opt, fiber velocity (m/s), normalized tendon length) of muscle i; the implied
+    f_V is kept in the curve's range (see FV_MIN)."""
+    kt = P[7, i]
+    ltn = math.log((ft + TENDON_C3) / TENDON_C1) / kt + TENDON_C2
+    along = Li - P[3, i] * ltn
+    lm = math.sqrt(along * along + P[4, i])
+    cos = along / lm
+    lmn = lm * P[2, i]
+    fal = active_force_length(P, i, lmn)
+    fpe = P[9, i] * (math.exp(P[8, i] * (lmn - 1.0)) - P[10, i])
+    fv = (ft / cos - fpe) / max(a * fal, ACTIVE_FLOOR)
+    fv = min(max(fv, FV_MIN), FV_MAX)
+    vm = (math.sinh((fv - _D4) / _D1) - _D3) / _D2 * P[6, i]
+    return lm, cos, lmn, vm, ltn
 
 
 def pack_parameters(params: MuscleParameters, applies_force=None) -> np.ndarray:
@@ -118,19 +164,7 @@ def _muscle_step_py(P, S, e, L, V, T, dt, rec, row, t, q, u):
             a = ei
         lts = P[3, i]
         if P[17, i] != 0.0:  # RIGID
-            along = L[i] - lts
-            lm = math.sqrt(along * along + P[4, i])
-            cos = along / lm
-            lmn = lm * P[2, i]
-            vmn = V[i] * cos * P[5, i]
-            x = lmn * P[13, i] + P[14, i]
-            fal = 0.0
-            for k in range(3):
-                z = (x - _B2[k]) / (_B4[k] * x + _B3[k])
-                fal += _B1[k] * math.exp(-0.5 * (z * z))
-            fv = _D1 * math.asinh(_D2 * vmn + _D3) + _D4
-            f = fal * fv * a + math.exp(P[8, i] * (lmn - 1.0)) * P[9, i] - P[11, i] \
-                + vmn * P[12, i]
+            lm, cos, lmn, vmn, f = rigid_fiber(P, i, L[i], V[i], a)
             tension = f * (cos * P[0, i])
             ft = tension / P[0, i]
             dft = 0.0
@@ -140,20 +174,7 @@ def _muscle_step_py(P, S, e, L, V, T, dt, rec, row, t, q, u):
             g0 = 0.0
             for j in range(2):  # the rate at ft0, then at ft0 + FD_STEP (its slope)
                 ft = ft0 if j == 0 else ft0 + FD_STEP
-                ltn = math.log((ft + TENDON_C3) / TENDON_C1) / kt + TENDON_C2
-                along = L[i] - lts * ltn
-                lmj = math.sqrt(along * along + P[4, i])
-                cos = along / lmj
-                lmn = lmj * P[2, i]
-                x = lmn * P[13, i] + P[14, i]
-                fal = 0.0
-                for k in range(3):
-                    z = (x - _B2[k]) / (_B4[k] * x + _B3[k])
-                    fal += _B1[k] * math.exp(-0.5 * (z * z))
-                fpe = P[9, i] * (math.exp(P[8, i] * (lmn - 1.0)) - P[10, i])
-                fv = (ft / cos - fpe) / max(a * fal, ACTIVE_FLOOR)
-                fv = min(max(fv, FV_MIN), FV_MAX)
-                vm = (math.sinh((fv - _D4) / _D1) - _D3) / _D2 * P[6, i]
+                lmj, cos, lmn, vm, ltn = compliant_fiber(P, i, L[i], a, ft)
                 vt = V[i] - vm / cos
                 rate = (vt / lts) * (TENDON_C1 * kt * math.exp(kt * (ltn - TENDON_C2)))
                 if j == 0:
@@ -265,17 +286,7 @@ def _tendon_rate_numpy(P, ft, a, L, V):
     return (vt / lts) * (TENDON_C1 * kt * np.exp(kt * (ltn - TENDON_C2)))
 
 
-def _load_numba():
-    if os.environ.get("STSBIO_NUMBA", "1").strip().lower() in ("0", "no", "false", "off"):
-        return None
-    try:
-        import numba
-    except ImportError:
-        return None
-    return numba.njit(cache=True, nogil=True, error_model="numpy")(_muscle_step_py)
-
-
-_compiled = _load_numba()
+_compiled = compile_kernel(_muscle_step_py)
 #: True when the compiled (numba) kernel is used.
 NUMBA = _compiled is not None
 #: the kernel the loop uses: compiled when numba is available, else the numpy version
