@@ -20,6 +20,7 @@ pybind11_add_module(_shim NO_EXTRAS
     shim/paths.cpp
     shim/forces.cpp
     shim/contact_geometry.cpp
+    shim/contact_broadphase.cpp
     shim/contact_force.cpp
     shim/integrator.cpp)
 target_link_libraries(_shim PRIVATE SimTKsimbody SimTKmath SimTKcommon)

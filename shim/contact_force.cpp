@@ -17,6 +17,11 @@
 //   acts at the sphere's surface point along the normal, moved back by d/2.  It is never
 //   exactly zero (the smoothing keeps a tiny force out of contact).
 //
+// Body poses and velocities come from the evaluation's per-body cache (BodyKinematics, filled
+// by Stepper::path_geometry), not from Simbody per contact; pairs that the broad phase
+// (contact_broadphase.cpp) separates report force 0 without a narrow-phase test (never
+// CM_SMOOTH pairs).
+//
 // Damping over a fixed step (CM_HYFYDY only, when the Stepper passes its dt): the damping
 // part of F_n, b*ddot with b = 1.5 c F_elastic, is taken linearly implicit in the
 // penetration rate: b*ddot / (1 + b*dt/m_eff), m_eff the effective mass of the two bodies
@@ -40,32 +45,29 @@ inline double stribeck(double vrel, double us, double ud) {
     return std::min(vrel, 1.0) * (ud + 2 * (us - ud) / (1 + vrel * vrel));
 }
 
-inline Vec3 point_velocity(const SimTK::MobilizedBody& mb, const SimTK::State& s, const Vec3& P) {
-    return mb.getBodyOriginVelocity(s) + mb.getBodyAngularVelocity(s) % (P - mb.getBodyOriginLocation(s));
+// Body kinematics from the evaluation's cache (BodyKinematics): the same values, and the
+// same arithmetic, as Simbody's getBodyOriginVelocity/getBodyAngularVelocity/... accessors.
+inline Vec3 point_velocity(const BodyKinematics& bk, int b, const Vec3& P) {
+    const SpatialVec& V = bk.V[b];
+    return V[1] + V[0] % (P - bk.X[b].p());
 }
 
-inline void apply(const SimTK::MobilizedBody& mb, const SimTK::State& s, const Vec3& P, const Vec3& f,
-                  SimTK::Vector_<SpatialVec>& F) {
-    const int b = mb.getMobilizedBodyIndex();
+inline void apply(const BodyKinematics& bk, int b, const Vec3& P, const Vec3& f, SimTK::Vector_<SpatialVec>& F) {
     if (b == 0) return;
-    F[b] += SpatialVec((P - mb.getBodyOriginLocation(s)) % f, f);
+    F[b] += SpatialVec((P - bk.X[b].p()) % f, f);
 }
 
 // 1/m_eff of one body at ground point P along unit normal n (0 for ground).
-double inverse_effective_mass(const SimTK::MobilizedBody& mb, const SimTK::State& s, const Vec3& P,
-                              const Vec3& n) {
-    if (mb.getMobilizedBodyIndex() == 0) return 0.0;
-    const SimTK::MassProperties& mp = mb.getBodyMassProperties(s);
-    const double m = mp.getMass();
+double inverse_effective_mass(const BodyKinematics& bk, int b, const Vec3& P, const Vec3& n) {
+    if (b == 0) return 0.0;
+    const BodyMass& mp = bk.M[b];
+    const double m = mp.mass;
     if (!(m > 0)) return 0.0;
-    const SimTK::Rotation& R = mb.getBodyRotation(s);
-    const Vec3 com = mb.getBodyOriginLocation(s) + R * mp.getMassCenter();
+    const SimTK::Rotation& R = bk.X[b].R();
+    const Vec3 com = bk.X[b].p() + R * mp.com;
     const Vec3 rn = ~R * ((P - com) % n);                     // body frame
-    const SimTK::Inertia Ic = mp.calcCentralInertia();
-    const SimTK::Mat33 I = Ic.toMat33();
-    const double det = SimTK::det(I);
-    if (!(det > 0)) return 1.0 / m;
-    return 1.0 / m + dot(rn, SimTK::inverse(I) * rn);
+    if (!mp.invertible) return 1.0 / m;
+    return 1.0 / m + dot(rn, mp.inv_inertia * rn);
 }
 
 // Force on a for one contact point (depth > 0) given v = v_a - v_b at the point;
@@ -97,15 +99,26 @@ Vec3 point_contact_force(const ContactPair& p, const ContactPoint& c, const Vec3
 
 }  // namespace
 
-void System::geom_poses(const SimTK::State& s, std::vector<GeomPose>& poses) const {
+void System::geom_poses(const SimTK::Transform* X_GB, std::vector<GeomPose>& poses) const {
     poses.resize(geoms_.size());
-    for (size_t i = 0; i < geoms_.size(); ++i) {
-        const auto& mb = matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(geoms_[i].mobod));
-        poses[i].X = mb.getBodyTransform(s) * geoms_[i].X_BG;
+    for (size_t i = 0; i < geoms_.size(); ++i) poses[i].X = X_GB[geoms_[i].mobod] * geoms_[i].X_BG;
+}
+
+void System::body_mass_data(const SimTK::State& s, std::vector<BodyMass>& out) const {
+    const int nb = matter_.getNumBodies();
+    out.assign(nb, BodyMass());
+    for (int b = 1; b < nb; ++b) {
+        const SimTK::MassProperties& mp = matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(b)).getBodyMassProperties(s);
+        BodyMass& o = out[b];
+        o.mass = mp.getMass();
+        o.com = mp.getMassCenter();
+        const SimTK::Mat33 I = mp.calcCentralInertia().toMat33();
+        o.invertible = SimTK::det(I) > 0;
+        if (o.invertible) o.inv_inertia = SimTK::inverse(I);
     }
 }
 
-void System::eval_contact(const SimTK::State& s, int k, const std::vector<GeomPose>& poses,
+void System::eval_contact(const BodyKinematics& bk, int k, const std::vector<GeomPose>& poses,
                           SimTK::Vector_<SpatialVec>& F, PairResult& r, double dt) const {
     const ContactPair& p = pairs_[k];
     const ContactGeom& ga = geoms_[p.a];
@@ -118,8 +131,7 @@ void System::eval_contact(const SimTK::State& s, int k, const std::vector<GeomPo
         if (g->kind == G_SPHERE || g->kind == G_CAPSULE) rmin = std::min(rmin, g->radius);
     r.bound = rmin;
     if (!p.enabled) return;
-    const auto& ma = matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(ga.mobod));
-    const auto& mbb = matter_.getMobilizedBody(SimTK::MobilizedBodyIndex(gb.mobod));
+    const int ma = ga.mobod, mbb = gb.mobod;
     if (p.model == CM_SMOOTH) {
         const Vec3 c = poses[p.a].X.p();
         const SimTK::Transform& Xh = poses[p.b].X;
@@ -127,7 +139,7 @@ void System::eval_contact(const SimTK::State& s, int k, const std::vector<GeomPo
         const double rad = ga.radius;
         const double ind = dot(c - Xh.p(), normal) + rad;
         const Vec3 P = c + rad * normal - 0.5 * ind * normal;
-        const Vec3 v = point_velocity(ma, s, P) - point_velocity(mbb, s, P);
+        const Vec3 v = point_velocity(bk, ma, P) - point_velocity(bk, mbb, P);
         const double vnormal = dot(v, normal);
         const Vec3 vtan = v - vnormal * normal;
         const double kk = 0.5 * std::pow(p.stiffness, 2.0 / 3.0);
@@ -141,12 +153,19 @@ void System::eval_contact(const SimTK::State& s, int k, const std::vector<GeomPo
         const double vslip = std::sqrt(vtan.normSqr() + p.cf);
         const double ff = fhc * (stribeck(vslip / p.vt, p.us, p.ud) + p.uv * vslip);
         force += ff * vtan / vslip;
-        apply(ma, s, P, -force, F);
-        apply(mbb, s, P, force, F);
+        apply(bk, ma, P, -force, F);
+        apply(bk, mbb, P, force, F);
         r.force = -force;
         r.point = P;
         r.depth = ind;
         return;
+    }
+    if (contact_broadphase_) {
+        double gap;
+        if (broadphase_separated(ga, poses[p.a], gb, poses[p.b], gap, r.point)) {
+            r.depth = -gap;
+            return;
+        }
     }
     ContactPoint cps[2];
     const int n = collide(ga, poses[p.a], gb, poses[p.b], cps);
@@ -156,14 +175,14 @@ void System::eval_contact(const SimTK::State& s, int k, const std::vector<GeomPo
         const ContactPoint& c = cps[i];
         r.depth = std::max(r.depth, c.depth);
         if (!(c.depth > 0)) continue;
-        const Vec3 v = point_velocity(ma, s, c.point) - point_velocity(mbb, s, c.point);
+        const Vec3 v = point_velocity(bk, ma, c.point) - point_velocity(bk, mbb, c.point);
         double dt_over_m = 0;
         if (dt > 0 && p.model == CM_HYFYDY && p.dissipation > 0)
-            dt_over_m = dt * (inverse_effective_mass(ma, s, c.point, c.normal) +
-                              inverse_effective_mass(mbb, s, c.point, c.normal));
+            dt_over_m = dt * (inverse_effective_mass(bk, ma, c.point, c.normal) +
+                              inverse_effective_mass(bk, mbb, c.point, c.normal));
         const Vec3 f = point_contact_force(p, c, v, dt_over_m);
-        apply(ma, s, c.point, f, F);
-        apply(mbb, s, c.point, -f, F);
+        apply(bk, ma, c.point, f, F);
+        apply(bk, mbb, c.point, -f, F);
         r.force += f;
         const double w = f.norm();
         wsum += w;

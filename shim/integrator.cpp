@@ -56,6 +56,7 @@ Stepper::Stepper(System& sys, double dt, const StepperBuffers& buf, double t0, d
     poses_.resize(sys_.geoms_.size());
     X_GB_.resize(nb_);
     V_GB_.resize(nb_);
+    sys_.body_mass_data(s_, M_GB_);
     q_cache_.assign(n_, 0.0);
     u_cache_.assign(n_, 0.0);
     q_lock_.assign(sys_.locks_.size(), 0.0);
@@ -138,10 +139,12 @@ int Stepper::evaluate_current() {
     F_state_ = SimTK::SpatialVec(SimTK::Vec3(0), SimTK::Vec3(0));
     mob_state_ = 0;
     if (!sys_.pairs_.empty()) {
-        sys_.geom_poses(s_, poses_);
+        // body poses and velocities: path_geometry's per-body cache of this evaluation
+        sys_.geom_poses(X_GB_.data(), poses_);
+        const BodyKinematics bk{X_GB_.data(), V_GB_.data(), M_GB_.data()};
         PairResult r;
         for (int k = 0; k < sys_.n_contacts(); ++k) {
-            sys_.eval_contact(s_, k, poses_, F_state_, r, h_);
+            sys_.eval_contact(bk, k, poses_, F_state_, r, h_);
             for (int a = 0; a < 3; ++a) {
                 b_.contact_force[3 * k + a] = r.force[a];
                 b_.contact_point[3 * k + a] = r.point[a];

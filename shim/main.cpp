@@ -169,7 +169,7 @@ PYBIND11_MODULE(_shim, m) {
              })
         .def("set_path_enabled", &System::set_path_enabled)
         .def("set_engine_options", &System::set_engine_options, py::arg("native_custom_joints"),
-             py::arg("mobilizer_locks"))
+             py::arg("mobilizer_locks"), py::arg("contact_broadphase") = true)
         .def("finalize", &System::finalize)
         .def_property_readonly("n_limit_forces", &System::n_limit_forces)
         .def_property_readonly("n_actuators", &System::n_actuators)
@@ -218,6 +218,12 @@ PYBIND11_MODULE(_shim, m) {
                  s.marker_positions(in(q, s.n_coordinates(), "q"), out(o, 3 * s.n_markers(), "markers"));
              },
              py::arg("q"), py::arg("out").noconvert())
+        .def("marker_jacobian",
+             [](System& s, const In& q, Out o, bool chain_couplers) {
+                 const auto n = s.n_coordinates();
+                 s.marker_jacobian(in(q, n, "q"), out(o, 3 * s.n_markers() * n, "marker jacobian"), chain_couplers);
+             },
+             py::arg("q"), py::arg("out").noconvert(), py::arg("chain_couplers") = false)
         .def("body_transforms",
              [](System& s, const In& q, Out o) {
                  s.body_transforms(in(q, s.n_coordinates(), "q"), out(o, 12 * s.n_bodies(), "transforms"));

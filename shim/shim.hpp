@@ -85,6 +85,7 @@ struct ContactGeom {
     double radius = 0;          // sphere, capsule
     double half_length = 0;     // capsule (along the geometry frame's y axis)
     SimTK::Vec3 half_dims{0};   // box
+    double bounding_radius = 0; // set by add_contact_geometry (contact_broadphase.cpp)
 };
 // One point of contact between geometry a and geometry b, in ground.
 struct ContactPoint {
@@ -101,6 +102,13 @@ struct GeomPose {
 int collide(const ContactGeom& a, const GeomPose& pa, const ContactGeom& b, const GeomPose& pb,
             ContactPoint out[2]);
 bool pair_supported(int kind_a, int kind_b);
+// Broad phase (contact_broadphase.cpp): radius of the geometry's bounding sphere about its
+// frame origin (infinite for a half-space); true when the two bounding spheres (or a
+// bounding sphere and the half-space) are more than 1 nm apart, with gap = that lower bound
+// of the separation and point = the midpoint between the two bounding surfaces.
+double bounding_radius(const ContactGeom& g);
+bool broadphase_separated(const ContactGeom& a, const GeomPose& pa, const ContactGeom& b, const GeomPose& pb,
+                          double& gap, SimTK::Vec3& point);
 
 enum ContactModel : int {
     CM_HYFYDY = 0,         // ContactForceSpec: (4/3) E sqrt(R) d^1.5 (1 + 1.5 c ddot)
@@ -117,9 +125,30 @@ struct ContactPair {
 // Result of evaluating one contact pair.
 struct PairResult {
     SimTK::Vec3 force{0};  // total force on a's body (normal + friction), ground
-    SimTK::Vec3 point{0};  // application point (force-weighted mean if several), ground
-    double depth = 0;      // largest penetration (negative: separation, when known)
+    // Application point, ground: touching: force-weighted mean of the contact points;
+    // narrow-tested but not touching: the first contact point (midway between the closest
+    // surface points); skipped by the broad phase: midway between the two bounding
+    // spheres' surfaces (or the bounding sphere and the plane) along their normal.
+    SimTK::Vec3 point{0};
+    // Largest penetration; negative: separation (narrow phase: the signed distance's
+    // negative; broad phase: minus the bounding-sphere gap, a lower bound of the separation,
+    // so the true depth is <= this < 0); -1e300 for a disabled pair.
+    double depth = 0;
     double bound = 0.05;   // smallest sphere/capsule radius of the pair (penetration scale)
+};
+// Per-body data an evaluation already has (Stepper::path_geometry), indexed by mobilized
+// body: pose and spatial velocity [angular, origin linear] in ground, and constant mass data
+// (for the implicit contact damping's effective mass).
+struct BodyMass {
+    double mass = 0;
+    SimTK::Vec3 com{0};          // mass center in the body frame
+    SimTK::Mat33 inv_inertia;    // inverse central inertia (body frame), if invertible
+    bool invertible = false;
+};
+struct BodyKinematics {
+    const SimTK::Transform* X = nullptr;
+    const SimTK::SpatialVec* V = nullptr;
+    const BodyMass* M = nullptr;
 };
 
 // ---- generalized forces (forces.cpp) ----
@@ -163,9 +192,12 @@ public:
     // unit slope and whose axes are orthonormal become Pin/Slider/Gimbal/Bushing mobilizers
     // (joint_mapping.cpp); fully locked mobilizers are locked, not constrained.  Both on by
     // default; off gives OpenSim's construction (FunctionBased, ConstantSpeed) for testing.
-    void set_engine_options(bool native_custom_joints, bool mobilizer_locks) {
+    // contact_broadphase: skip the narrow phase of pairs whose bounding spheres keep apart
+    // (contact_broadphase.cpp; forces unchanged, on by default).
+    void set_engine_options(bool native_custom_joints, bool mobilizer_locks, bool contact_broadphase = true) {
         native_custom_ = native_custom_joints;
         mobilizer_locks_ = mobilizer_locks;
+        contact_broadphase_ = contact_broadphase;
     }
     void finalize();
 
@@ -195,6 +227,8 @@ public:
     void station_velocities(const double* q, const double* u, const int* bodies, const double* pts,
                             int k, double* out);
     void marker_positions(const double* q, double* out);
+    // d(marker)/dq (3 n_markers, n_coordinates); chain_couplers: along the couplers
+    void marker_jacobian(const double* q, double* out, bool chain_couplers);
     void body_transforms(const double* q, double* out);  // (n_bodies, 12): R row-major, p
 
     // ---- dynamics (dynamics.cpp) ----
@@ -215,9 +249,11 @@ public:
     // Contact pair `k` on state `s` (realized to Velocity); adds its body forces to F.
     // dt > 0: the step the force is for; the damping of CM_HYFYDY pairs is then linearly
     // implicit over that step (see contact_force.cpp); dt = 0: explicit.
-    void eval_contact(const SimTK::State& s, int k, const std::vector<GeomPose>& poses,
+    // Body poses/velocities come from bk (no Simbody query per contact).
+    void eval_contact(const BodyKinematics& bk, int k, const std::vector<GeomPose>& poses,
                       SimTK::Vector_<SimTK::SpatialVec>& F, PairResult& r, double dt = 0) const;
-    void geom_poses(const SimTK::State& s, std::vector<GeomPose>& poses) const;
+    void geom_poses(const SimTK::Transform* X_GB, std::vector<GeomPose>& poses) const;
+    void body_mass_data(const SimTK::State& s, std::vector<BodyMass>& out) const;  // Instance stage
 
 private:
     void require_finalized() const;
@@ -257,7 +293,7 @@ private:
     std::vector<SimTK::ConstraintIndex> lock_constraints_;  // disabled by default
     std::vector<std::string> mobilizer_types_{"Ground"};  // per mobilized body
     std::vector<int> locked_mobods_;                  // mobilizers locked as a whole
-    bool native_custom_ = true, mobilizer_locks_ = true;
+    bool native_custom_ = true, mobilizer_locks_ = true, contact_broadphase_ = true;
     void apply_locks(SimTK::State& s) const;          // in a Stepper's state (Model stage)
     std::vector<LimitForce> limits_;
     std::vector<Actuator> actuators_;
@@ -339,6 +375,7 @@ private:
     std::vector<GeomPose> poses_;
     std::vector<SimTK::Transform> X_GB_;      // per body, filled by path_geometry
     std::vector<SimTK::SpatialVec> V_GB_;
+    std::vector<BodyMass> M_GB_;              // per body, constant (constructor)
     std::string msg_;
     double t_bak_ = 0;
     double t_cache_ = 0;

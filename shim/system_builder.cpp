@@ -232,6 +232,7 @@ int System::add_contact_geometry(const ContactGeom& g) {
     if (g.kind == G_BOX && !(g.half_dims[0] > 0 && g.half_dims[1] > 0 && g.half_dims[2] > 0))
         throw std::invalid_argument("contact box half dimensions must be > 0");
     geoms_.push_back(g);
+    geoms_.back().bounding_radius = bounding_radius(g);
     return n_contact_geometry() - 1;
 }
 

@@ -12,7 +12,7 @@ import numpy as np
 from .model import Model, State, check_state
 
 __all__ = ["center_of_mass", "center_of_mass_velocity", "station_positions",
-           "station_velocities", "marker_positions", "body_transforms"]
+           "station_velocities", "marker_positions", "marker_jacobian", "body_transforms"]
 
 
 def center_of_mass(model: Model, state: State) -> np.ndarray:
@@ -70,6 +70,23 @@ def marker_positions(model: Model, state: State) -> np.ndarray:
     check_state(model, state)
     out = np.empty((model.n_markers, 3))
     model._sys.marker_positions(state.q, out)
+    return out
+
+
+def marker_jacobian(model: Model, state: State, *, along_couplers: bool = False) -> np.ndarray:
+    """d(marker positions)/dq, (3 n_markers, n_coordinates): row 3 i + a is component a of
+    marker i (``model.marker_names`` order), columns in ``model.coordinate_names`` order.
+
+    Exact (Simbody's station Jacobian of the marker stations, mapped from mobility speeds to
+    coordinate rates: u = q̇ for CustomJoint, Pin, Slider, Universal, Gimbal, Planar; Ball
+    and Free rotations through N⁻¹).  Each coordinate is varied alone, as
+    :func:`marker_positions` takes them.  ``along_couplers=True``: coupled coordinates
+    follow their independent coordinate (the derivative along the CoordinateCouplers); the
+    coupled coordinates' own columns are then 0."""
+    check_state(model, state)
+    out = np.empty((3 * model.n_markers, model.n_coordinates))
+    if out.size:
+        model._sys.marker_jacobian(state.q, out, bool(along_couplers))
     return out
 
 

@@ -2,7 +2,8 @@
 
 :class:`MarkerFit` is built once per (model, tracked markers, tasks) and solves frame
 after frame; it owns preallocated buffers and calls the shim directly (one call per
-residual evaluation), so a frame of a 31-coordinate model costs a few Jacobians.
+residual evaluation, one per exact Jacobian: Simbody's station Jacobian of the markers,
+``stsbio.kinematics.marker_jacobian``), so a frame costs a few Jacobians.
 """
 from __future__ import annotations
 
@@ -15,8 +16,6 @@ from ..model import Model
 from .ik_tasks import IKTaskSet
 
 __all__ = ["MarkerFit"]
-
-_FD_STEP = 1e-7  # rad or m: forward-difference step of the marker Jacobian
 
 
 class MarkerFit:
@@ -48,6 +47,7 @@ class MarkerFit:
         self._tree_depths(model, marker_names)
         self._pos = np.empty((model.n_markers, 3))
         self._u = np.zeros(model.n_coordinates)
+        self._jac = np.empty((3 * model.n_markers, model.n_coordinates))
 
     def _tree_depths(self, model: Model, marker_names) -> None:
         """Depth (joints from ground) of each free coordinate's child body and of each
@@ -149,23 +149,13 @@ class MarkerFit:
         return d.ravel()
 
     def _jacobian(self, x, base, r, target, valid, ref) -> np.ndarray:
-        """Forward differences: one shim call per free coordinate, weights applied once."""
+        """Exact Jacobian of the weighted residual: one shim call (Simbody's station
+        Jacobian of every marker, along the couplers), weights applied once."""
         q0 = self._full_q(x, base)
-        self._sys.marker_positions(q0, self._pos)
-        p0 = self._pos[self.rows]
-        cols = np.empty((x.size,) + p0.shape)
-        q = q0.copy()
-        pos = self._pos
-        for k, j in enumerate(self.free):
-            q[j] += _FD_STEP
-            if self.has_couplers:
-                self._sys.satisfy_couplers(q, self._u)
-            self._sys.marker_positions(q, pos)
-            cols[k] = pos[self.rows]
-            q[:] = q0
-        d = (cols - p0) * (1.0 / _FD_STEP)                      # (n_free, n_tracked, 3)
-        d = d[:, valid, :] * self.sqrt_w[None, valid, None]
-        J = d.reshape(x.size, -1).T
+        self._sys.marker_jacobian(q0, self._jac, self.has_couplers)
+        nm, n = self.model.n_markers, self.model.n_coordinates
+        d = self._jac.reshape(nm, 3, n)[self.rows][valid][:, :, self.free]
+        J = (d * self.sqrt_w[valid, None, None]).reshape(-1, x.size)
         if self.task_index.size:
             Jt = np.zeros((self.task_index.size, x.size))
             pos_in_free = {j: k for k, j in enumerate(self.free)}
@@ -214,11 +204,11 @@ class MarkerFit:
         it = 0
         step_tol = self.accuracy * 1e-1
         J = None
-        need_fd, exact = True, False
+        need_jac, exact = True, False
         for it in range(1, self.max_iterations + 1):
-            if need_fd:
+            if need_jac:
                 J = self._jacobian(x, base, r, target, valid, ref)
-                need_fd, exact = False, True
+                need_jac, exact = False, True
             g = J.T @ r
             A = J.T @ J
             # variables held at a bound by the gradient are fixed for this step
@@ -245,21 +235,21 @@ class MarkerFit:
                     step = x_new - x
                     converged = moved < step_tol or cost - cost_new <= self.cost_tol * cost_new
                     if converged:
-                        # stop only on a step taken with a finite-difference Jacobian
+                        # stop only on a step taken with an exact Jacobian
                         done = exact
-                        need_fd = not exact
+                        need_jac = not exact
                     elif self.broyden:
-                        # rank-one (Broyden) update instead of a new finite-difference J
+                        # rank-one (Broyden) update instead of a new exact J
                         J += np.outer(r_new - r - J @ step, step / max(step @ step, 1e-300))
                         exact = False
                     else:
-                        need_fd = True
+                        need_jac = True
                     x, q, r = x_new, q_new, r_new
                     cost = cost_new
                     lam = max(lam * 0.2, 1e-12)
                     break
                 if not exact:  # a failed step with an updated J: refresh J first
-                    need_fd = True
+                    need_jac = True
                     break
                 lam *= 10.0
                 if lam > 1e10 or moved < 1e-14:
