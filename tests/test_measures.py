@@ -139,3 +139,18 @@ def test_make_measure_checks_types_and_settings():
         make_measure({"type": "PelvisHeight", "height": 0.9})
     with pytest.raises(ValueError, match="stop_time"):
         make_measure({"type": "Survival", "start_time": 2, "stop_time": 1})
+
+
+def test_peak_aggregation_of_load_measures(model):
+    t = np.linspace(0, 2, 201)
+    rec = make_rec(model, t)
+    f = np.zeros((t.size, 3))
+    f[:, 1] = 0.5 * rec.body_weight
+    f[100, 1] = 2.0 * rec.body_weight                 # one 4 BW spike (both feet)
+    rec.contact = {"ground_r": f, "ground_l": f.copy()}
+    mean = GroundReactionForce(max_bw=1.4)
+    peak = GroundReactionForce(max_bw=1.4, aggregate="max")
+    assert peak.value(rec) == pytest.approx(4.0 - 1.4)
+    assert 0 < mean.value(rec) < 0.05 * peak.value(rec)
+    with pytest.raises(ValueError, match="aggregate"):
+        GroundReactionForce(aggregate="median")

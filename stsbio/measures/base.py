@@ -19,7 +19,7 @@ import numpy as np
 
 _trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy 2 renamed it
 
-__all__ = ["Measure", "RangePenalty", "time_average"]
+__all__ = ["Measure", "RangePenalty", "time_average", "aggregate", "AGGREGATES"]
 
 
 @dataclass
@@ -32,6 +32,23 @@ class RangePenalty:
     def __call__(self, x: np.ndarray) -> np.ndarray:
         e = np.maximum(x - self.max, 0.0) + np.maximum(self.min - x, 0.0)
         return self.abs_penalty * e + self.squared_penalty * e * e
+
+
+AGGREGATES = ("mean", "max", "sum")
+
+
+def aggregate(t: np.ndarray, y: np.ndarray, how: str = "mean") -> float:
+    """Samples combined as SCONE's measures do: the time-average ("mean"), the largest
+    ("max") or the time integral ("sum")."""
+    if how == "mean":
+        return time_average(t, y)
+    if y.size == 0:
+        return 0.0
+    if how == "max":
+        return float(np.max(y))
+    if how == "sum":
+        return float(_trapezoid(y, t)) if y.size > 1 else 0.0
+    raise ValueError(f"aggregate {how!r}: expected one of {AGGREGATES}")
 
 
 def time_average(t: np.ndarray, y: np.ndarray) -> float:

@@ -3,8 +3,8 @@
 Both are in body weights.  :class:`JointLoad` reads the reaction loads the simulation
 sampled (:attr:`MeasureInput.joint_load`: the load of all applied forces, muscles included,
 that the parent applies to the child, OpenSim's ``calcReactionOnChild``); its value is the
-time-average of SCONE's range penalty on |F| / BW above ``max_bw``.  ``peak`` gives the
-largest |F| / BW, which the study reports.
+time-average (``aggregate = "max"``: the largest) of SCONE's range penalty on |F| / BW above
+``max_bw``.  ``peak`` gives the largest |F| / BW, which the study reports.
 """
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .base import Measure, RangePenalty, time_average
+from .base import AGGREGATES, Measure, RangePenalty, aggregate
 
 __all__ = ["JointLoad", "GroundReactionForce"]
 
@@ -24,6 +24,7 @@ class JointLoad(Measure):
     max_bw: float = math.inf
     abs_penalty: float = 0.0
     squared_penalty: float = 1.0
+    aggregate: str = "mean"
 
     kind = "JointLoad"
     needs_joint_loads = True
@@ -31,6 +32,7 @@ class JointLoad(Measure):
     def __post_init__(self):
         self.joints = tuple(self.joints)
         super().__post_init__()
+        _check_aggregate(self)
 
     def load_bw(self, rec) -> tuple[np.ndarray, np.ndarray]:
         """(times (j,), |F| / BW (j, n_joints)) of the sampled loads in the window."""
@@ -52,18 +54,24 @@ class JointLoad(Measure):
         t, f = self.load_bw(rec)
         pen = RangePenalty(max=self.max_bw, abs_penalty=self.abs_penalty,
                            squared_penalty=self.squared_penalty)
-        return time_average(t, pen(f).sum(axis=1)) if t.size else 0.0
+        return aggregate(t, pen(f).sum(axis=1), self.aggregate) if t.size else 0.0
 
 
 @dataclass
 class GroundReactionForce(Measure):
-    """Vertical ground reaction force (both feet) / BW kept below ``max_bw``."""
+    """Vertical ground reaction force (both feet) / BW kept below ``max_bw``: the
+    time-average (or with ``aggregate = "max"`` the largest) range penalty."""
 
     max_bw: float = 1.4
     abs_penalty: float = 1.0
     squared_penalty: float = 0.0
+    aggregate: str = "mean"
 
     kind = "GroundReactionForce"
+
+    def __post_init__(self):
+        super().__post_init__()
+        _check_aggregate(self)
 
     def grf_bw(self, rec) -> np.ndarray:
         return rec.grf[:, 1] / rec.body_weight
@@ -77,4 +85,10 @@ class GroundReactionForce(Measure):
         w = self._window(rec)
         pen = RangePenalty(max=self.max_bw, abs_penalty=self.abs_penalty,
                            squared_penalty=self.squared_penalty)
-        return time_average(rec.t[w], pen(self.grf_bw(rec)[w]))
+        return aggregate(rec.t[w], pen(self.grf_bw(rec)[w]), self.aggregate)
+
+
+def _check_aggregate(m: Measure) -> None:
+    if m.aggregate not in AGGREGATES:
+        raise ValueError(f"measure {m.name!r}: aggregate {m.aggregate!r}: expected one of "
+                         f"{AGGREGATES}")
