@@ -63,9 +63,11 @@ distributed = pytest.importorskip("distributed")
 
 
 def _dask_cli(*args, log: Path, env: dict) -> subprocess.Popen:
+    # cwd: a folder without a stsbio/ in it, so the workers import the installed stsbio
+    # (the one with the compiled shim), not the checkout's sources
     with open(log, "wb") as f:
         return subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_" + args[0], *args[1:]],
-                                stdout=f, stderr=subprocess.STDOUT, env=env)
+                                stdout=f, stderr=subprocess.STDOUT, env=env, cwd=log.parent)
 
 
 @pytest.fixture(scope="module")
@@ -73,8 +75,7 @@ def dask_cluster(tmp_path_factory):
     """(scheduler address, {worker name: Popen}); the workers run without nanny, so
     killing one of them really loses it."""
     tmp = tmp_path_factory.mktemp("dask")
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(REPO_ROOT), os.environ.get("PYTHONPATH", "")]),
-               DASK_DISTRIBUTED__WORKER__DAEMON="False")
+    env = dict(os.environ, DASK_DISTRIBUTED__WORKER__DAEMON="False")
     sched_file = tmp / "scheduler.json"
     procs = {"scheduler": _dask_cli("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
                                     "--scheduler-file", str(sched_file), log=tmp / "scheduler.log", env=env)}

@@ -163,7 +163,8 @@ def test_cli_optimize_resumes_after_kill_minus_9(tmp_path, short_scenario):
     out = tmp_path / "run"
     cmd = [sys.executable, "-m", "stsbio", "optimize", str(short_scenario), "--out", str(out),
            "--serial", "--max-generations", "12", "--quiet"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    # cwd: not the checkout, so `-m stsbio` is the installed package (with its shim)
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=tmp_path)
     try:
         deadline = time.monotonic() + 120
         while True:
@@ -183,7 +184,8 @@ def test_cli_optimize_resumes_after_kill_minus_9(tmp_path, short_scenario):
             proc.wait()
     before = list(csv.DictReader(open(out / "history.csv")))
     best_before = min(float(r["best"]) for r in before)
-    done = subprocess.run(cmd + ["--resume"], capture_output=True, text=True, timeout=300)
+    done = subprocess.run(cmd + ["--resume"], capture_output=True, text=True, timeout=300,
+                          cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     after = list(csv.DictReader(open(out / "history.csv")))
     gens = [int(r["generation"]) for r in after]

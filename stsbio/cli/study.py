@@ -34,6 +34,19 @@ def run(args) -> int:
     if args.optimize:
         optimize_study(study, runs=args.runs, scheduler=args.scheduler,
                        max_generations=args.max_generations, workers=args.workers,
-                       evaluator="serial" if args.serial else None)
+                       evaluator="serial" if args.serial else None, command=_command(args))
     write_study_report(study, args.out, animation=not args.no_animation)
     return 0
+
+
+def _command(args) -> str:
+    """The ``stsbio study`` command line that these arguments mean (for command.txt)."""
+    import shlex
+    parts = ["stsbio", "study", "--study", args.study, "--optimize", "--runs", str(args.runs)]
+    for flag, value in (("--scheduler", args.scheduler), ("--workers", args.workers),
+                        ("--max-generations", args.max_generations)):
+        if value is not None:
+            parts += [flag, str(value)]
+    if args.serial:
+        parts.append("--serial")
+    return " ".join(shlex.quote(p) for p in parts)
