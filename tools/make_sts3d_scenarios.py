@@ -42,7 +42,7 @@ def scenario(base, strategy: str, condition: str):
                                  "max_deg": round(a + AC_ARM_HALF_RANGE_DEG, 1)})
     if condition == "unloaded":
         measures.append(dict(KNEE_LOAD))
-    init = "init/MCFB1_init.par" if condition == "normal" else \
+    init = base["controller"]["init"] if condition == "normal" else \
         f"results/{strategy}_normal/best.par"
     return base.with_changes(name=f"{strategy}_{condition}", chair={"seat": seat},
                              pose={"strategy": strategy, "seat": seat},
