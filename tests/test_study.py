@@ -160,4 +160,5 @@ def test_optimize_wiring_warm_starts_and_documents(tmp_path):
     n = "P1.duration"
     assert init[n] == pytest.approx(best[n])
     t3 = pd.read_csv(tmp_path / "rep" / "table3.csv")
-    assert list(t3["solution"]) == ["replayed", "replayed"]
+    # 0.2 s runs do not stand: they are replayed and said to be no solution
+    assert all(v.startswith("replayed, not a solution (fails: stands") for v in t3["solution"])

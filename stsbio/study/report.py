@@ -36,6 +36,9 @@ from .table3 import THESIS_SOURCE, table3_frame, table3_html, table3_markdown, w
 __all__ = ["write_study_report", "StudyReport", "NOT_OPTIMIZED"]
 
 NOT_OPTIMIZED = "not optimized yet"
+REPLAYED = "replayed"
+#: checks without which a replayed run is not a solution (it is shown as such)
+NOT_A_SOLUTION = ("stands", "no fall", "stays on the chair")
 
 
 class StudyReport(dict):
@@ -89,7 +92,7 @@ def _page(study, frame, states, checks, across, analyses, figs, wall) -> str:
              f"</title><style>{_CSS}</style></head><body>",
              f"<h1>{html.escape(study.title)}</h1>",
              f"<p>Study <code>{html.escape(str(study.source))}</code>: {len(study.conditions)} "
-             f"conditions, {sum(1 for s in states.values() if s == 'replayed')} replayed "
+             f"conditions, {sum(1 for s in states.values() if s.startswith(REPLAYED))} replayed "
              f"(wall time {wall:.0f} s). Thesis values: {html.escape(THESIS_SOURCE)}.</p>",
              "<h2>Table 3</h2>", table3_html(frame),
              "<p>Metabolic energy: Wang2012 over the whole simulation, basal included. Push-off:"
@@ -109,7 +112,7 @@ def _page(study, frame, states, checks, across, analyses, figs, wall) -> str:
         parts += ["<h2>Figure 7 variables</h2>", _img(figs["figure7"], "figure 7")]
     for c in study.conditions:
         parts.append(f"<h2 id='{c.key}'>{c.key}</h2>")
-        if states[c.key] != "replayed":
+        if not states[c.key].startswith(REPLAYED):
             parts.append(f"<p class='missing'><b>{html.escape(states[c.key])}</b> "
                          f"(solution folder <code>{html.escape(str(c.solution))}</code>)</p>")
             continue
@@ -186,6 +189,10 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
             write_gif(a, out / "motion" / f"{c.key}.gif", fps=fps, skeleton=sk)
             figs[f"{c.key}.gif"] = f"motion/{c.key}.gif"
         fails = [k.name for k in checks[c.key] if k.passed is False]
+        if any(f in fails for f in NOT_A_SOLUTION):
+            # an unconverged or fallen run is shown, and said to be no solution
+            states[c.key] = (f"{REPLAYED}, not a solution (fails: "
+                             f"{', '.join(f for f in fails if f in NOT_A_SOLUTION)})")
         say(f"{c.key}: replayed {sol.par.name} in {time.perf_counter() - t0:.1f} s; "
             + (f"FAILS {', '.join(fails)}" if fails else "all checks pass"))
     for s in study.strategies:
@@ -209,7 +216,7 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
                   measured=x.value) for x in across]
     rows += [dict(scope=c.key, check="solution", requirement="a replayable solution",
                   result="FAIL", measured=states[c.key]) for c in study.conditions
-             if states[c.key] != "replayed"]
+             if not states[c.key].startswith(REPLAYED)]
     atomic_write_text(out / "acceptance.csv", pd.DataFrame(
         rows, columns=["scope", "check", "requirement", "result", "measured"]).to_csv(index=False))
     wall = time.perf_counter() - wall0

@@ -98,7 +98,7 @@ def table3_html(frame: pd.DataFrame) -> str:
     body = []
     for r in frame.itertuples(index=False):
         status = html.escape(str(r.solution))
-        cls = "" if r.solution == "replayed" else " class='missing'"
+        cls = "" if r.solution == "replayed" else " class='missing'"  # also: not a solution
         body.append(f"<tr{cls}><td>{r.strategy}</td><td>{r.condition}</td><td>{status}</td>"
                     + _pair(r.metabolic_energy_J, r.thesis_metabolic_energy_J, "{:.0f}")
                     + _pair(r.peak_push_off_bw, r.thesis_peak_push_off_bw, "{:.3f}")
