@@ -25,6 +25,7 @@ def add_parser(sub) -> None:
     p.add_argument("--init", help="start from this .par (its 'best' values become the mean; "
                    "overrides [controller] init): warm-start from an earlier result")
     p.add_argument("--sigma", type=float, help="override [optimizer] sigma")
+    p.add_argument("--popsize", type=int, help="override [optimizer] popsize")
     p.add_argument("--resume", action="store_true", help="continue from the checkpoints")
     p.add_argument("--overwrite", action="store_true", help="replace an existing results folder")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
@@ -37,6 +38,8 @@ def run(args) -> int:
         sc = sc.with_changes(controller={"init": str(Path(args.init).resolve())})
     if args.sigma:
         sc = sc.with_changes(optimizer={"sigma": args.sigma})
+    if args.popsize:
+        sc = sc.with_changes(optimizer={"popsize": args.popsize})
     seeds = args.seeds or list(range(1, max(1, args.runs) + 1))
     out = Path(args.out) if args.out else Path("results") / sc.name
     evaluator = args.scheduler or ("serial" if args.serial else None)
