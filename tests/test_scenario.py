@@ -192,3 +192,16 @@ def test_cli_optimize_resumes_after_kill_minus_9(tmp_path, short_scenario):
     assert gens == list(range(len(gens))) and len(gens) == 12
     assert [r["best"] for r in after[:len(before)]] == [r["best"] for r in before]
     assert float(after[-1]["best_so_far"]) <= best_before
+
+
+def test_cli_optimize_runs_several_seeds_as_a_batch(tmp_path, short_scenario, capsys):
+    from stsbio.cli import main
+    out = tmp_path / "batch"
+    assert main(["optimize", str(short_scenario), "--out", str(out), "--runs", "2",
+                 "--serial", "--max-generations", "2", "--quiet"]) == 0
+    text = capsys.readouterr().out
+    assert "seed 1: best" in text and "seed 2: best" in text
+    for s in (1, 2):
+        assert (out / f"seed_{s}" / "history.csv").exists()
+        assert (out / f"seed_{s}" / "best.par").exists()
+    assert (out / "runs.json").exists()

@@ -47,7 +47,7 @@ def run(args) -> int:
     res = optimize_scenario(sc, out, seeds, evaluator=evaluator, workers=args.workers,
                             resume=args.resume, overwrite=args.overwrite,
                             max_generations=args.max_generations, progress=not args.quiet)
-    results = getattr(res, "results", [res])
+    results = res.runs if hasattr(res, "runs") else [res]
     for s, r in zip(seeds, results):
         print(f"seed {s}: best {r.best_fitness:.6g} at generation {r.best_generation} "
               f"({r.generations} generations, {r.evaluations} evaluations)")
