@@ -125,25 +125,8 @@ def test_dask_workers_score_scenario_candidates_as_the_local_pool(dask_cluster, 
     """Two dask workers on loopback give the same fitness and measures as the local process
     pool for the same sit-to-stand candidates (a short planar scenario)."""
     from stsbio.scenario import SimulationObjective, load_scenario
-    init = REPO_ROOT / "studies" / "planar" / "init" / "H1120_sts_init.par"
-    p = tmp_path / "short.toml"
-    p.write_text(f"""name = "short"
-[model]
-file = "H1120_planar"
-[simulation]
-duration = 0.1
-[controller]
-gains = "H1120"
-symmetric = true
-motor_feedback = "body"
-init = "{init}"
-use_init_std = false
-[[measures]]
-type = "PelvisHeight"
-start_time = 0.0
-[[measures]]
-type = "Wang2012"
-""")
+    from scenario_cases import write_short_scenario
+    p = write_short_scenario(tmp_path, duration=0.1)
     objective = SimulationObjective(load_scenario(p))
     t = objective.template
     rng = np.random.default_rng(5)

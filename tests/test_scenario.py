@@ -8,46 +8,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from scenario_cases import write_short_scenario
 from stsbio.scenario import (ScenarioError, SimulationObjective, from_dict, load_scenario,
                              optimize_scenario)
 
 REPO = Path(__file__).resolve().parents[1]
 PLANAR = REPO / "studies" / "planar" / "H1120_normal.toml"
 
-SHORT = """
-name = "short"
-[model]
-file = "H1120_planar"
-[simulation]
-duration = 0.15
-[controller]
-gains = "H1120"
-symmetric = true
-motor_feedback = "body"
-init = "{init}"
-use_init_std = false
-[[measures]]
-type = "PelvisHeight"
-start_time = 0.0
-weight = 10
-[[measures]]
-type = "CubedMuscleActivation"
-weight = 1
-[[measures]]
-type = "Wang2012"
-weight = 0.001
-[optimizer]
-popsize = 4
-max_generations = 2
-"""
-
-
 @pytest.fixture()
 def short_scenario(tmp_path):
-    init = REPO / "studies" / "planar" / "init" / "H1120_sts_init.par"
-    p = tmp_path / "short.toml"
-    p.write_text(SHORT.format(init=init))
-    return p
+    return write_short_scenario(tmp_path)
 
 
 def test_planar_study_scenario_loads_and_builds():
