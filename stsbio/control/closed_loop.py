@@ -75,7 +75,7 @@ class ReflexControls:
         if self._P is None:
             from ..simulation.kernels import pack_parameters
             self._P = pack_parameters(view.params)
-        s = muscle_sensors(self._P, _states(view), view.path_length,
+        s = muscle_sensors(self._P, view.muscle_state, view.path_length,
                            view.lengthening_speed, self._sens)
         motors = self._motors
         if motors is None or motors[4] is not view.actuator_control:
@@ -87,10 +87,3 @@ class ReflexControls:
             self.motor_torque = tau
         return e if self._identity else e[self._to_model]
 
-
-def _states(view) -> np.ndarray:
-    """The (2, m) muscle-state array behind the view's activation/tendon-force views."""
-    base = view.activation.base
-    if base is not None and base.shape == (2, view.activation.shape[0]):
-        return base
-    return np.vstack([view.activation, view.norm_tendon_force])

@@ -79,7 +79,8 @@ class SimulationView:
     """What ``controls`` and ``terminate`` callbacks see: live views, not copies.
 
     ``q``, ``u`` (the state), ``path_length``, ``lengthening_speed`` (per muscle, for the
-    current state), ``activation``, ``norm_tendon_force`` (muscle states), ``excitation``
+    current state), ``activation``, ``norm_tendon_force`` (muscle states; both rows of the
+    ``(2, n_muscles)`` array ``muscle_state``), ``excitation``
     (the last one applied), ``muscle_tension`` (last step's), ``contact_force``,
     ``contact_point``; ``actuator_control`` and ``generalized_force`` are the integrator's
     input buffers, which a controller may write.  ``time`` is the current time, ``model``,
@@ -88,8 +89,8 @@ class SimulationView:
     """
 
     __slots__ = ("model", "state", "integrator", "params", "time", "q", "u", "path_length",
-                 "lengthening_speed", "activation", "norm_tendon_force", "excitation",
-                 "muscle_tension", "contact_force", "contact_point", "actuator_control",
+                 "lengthening_speed", "activation", "norm_tendon_force", "muscle_state",
+                 "excitation", "muscle_tension", "contact_force", "contact_point", "actuator_control",
                  "generalized_force")
 
     def fiber_length(self) -> np.ndarray:
@@ -245,6 +246,7 @@ def simulate(model: Model, state: State, duration: float, *, dt: float = 1e-3,
     view.time, view.q, view.u = t0, q, u
     view.path_length, view.lengthening_speed = L, V
     view.activation, view.norm_tendon_force = S[kernels.ACT], S[kernels.FT]
+    view.muscle_state = S
     view.muscle_tension = T
     view.contact_force, view.contact_point = integ.contact_force, integ.contact_point
     view.actuator_control, view.generalized_force = (integ.actuator_control,
