@@ -25,19 +25,14 @@ from typing import Optional
 
 import numpy as np
 
+from ..simulation.trajectory import sample_rows
+
 __all__ = ["MeasureInput", "GRAVITY", "KINEMATICS_INTERVAL"]
 
 GRAVITY = 9.80665
 #: s between the samples of kinematics computed per row (pelvis height); linear in between
 KINEMATICS_INTERVAL = 0.005
 
-
-def _sample_rows(t: np.ndarray, interval: float) -> np.ndarray:
-    """Row indices about ``interval`` apart, first and last included."""
-    if t.size < 3:
-        return np.arange(t.size)
-    step = max(1, int(round(interval / max(float(np.median(np.diff(t))), 1e-12))))
-    return np.unique(np.r_[np.arange(0, t.size, step), t.size - 1])
 
 
 @dataclass
@@ -131,7 +126,7 @@ class MeasureInput:
         mc = np.ascontiguousarray(np.reshape(m.spec.body(body).mass_center, (1, 3)),
                                   dtype=float)
         idx = np.array([m.body_index(body)], dtype=np.int32)
-        rows = _sample_rows(self.t, KINEMATICS_INTERVAL)
+        rows = sample_rows(self.t, KINEMATICS_INTERVAL)
         h = np.full(rows.size, np.nan)
         p = np.empty((1, 3))
         for j, i in enumerate(rows):

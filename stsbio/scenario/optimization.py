@@ -38,12 +38,8 @@ COMPACT_RATE = 100.0
 
 def compact(trajectory, rate: float = COMPACT_RATE):
     """A copy of ``trajectory`` at about ``rate`` rows per second (last row kept)."""
-    from ..simulation.trajectory import Trajectory
-    t = trajectory.time
-    if t.size < 3:
-        return trajectory.copy()
-    step = max(1, int(round(1.0 / (rate * float(np.median(np.diff(t)))))))
-    rows = np.unique(np.r_[np.arange(0, t.size, step), t.size - 1])
+    from ..simulation.trajectory import Trajectory, sample_rows
+    rows = sample_rows(trajectory.time, 1.0 / rate)
     data = trajectory.to_numpy()[rows]
     return Trajectory(trajectory.channels, data, rotational=trajectory.rotational,
                       name=trajectory.name, groups=trajectory.groups)

@@ -153,17 +153,9 @@ def _toml_value(v) -> str:
 
 def load_scenario(path: Union[str, Path]) -> Scenario:
     """Read and check a scenario TOML file."""
-    try:
-        import tomllib
-    except ImportError:  # Python 3.10
-        import tomli as tomllib
+    from ..toml_file import read_toml
     path = Path(path)
-    try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise FileNotFoundError(f"{path}: no such scenario file") from None
-    except tomllib.TOMLDecodeError as err:
-        raise ScenarioError(f"{path}: not valid TOML: {err}") from None
+    raw = read_toml(path, ScenarioError, "scenario")
     return from_dict(raw, where=str(path), base_dir=path.resolve().parent, source=path)
 
 

@@ -216,6 +216,15 @@ def _ro(a: np.ndarray) -> np.ndarray:
     return v
 
 
+def sample_rows(time: np.ndarray, interval: float) -> np.ndarray:
+    """Row indices about ``interval`` seconds apart (from the median time step), first and
+    last row included; every row when there are fewer than 3."""
+    if time.size < 3:
+        return np.arange(time.size)
+    step = max(1, int(round(interval / max(float(np.median(np.diff(time))), 1e-12))))
+    return np.unique(np.r_[np.arange(0, time.size, step), time.size - 1])
+
+
 def rows_needed(n_steps: int, record_every: int) -> int:
     """Rows a loop of ``n_steps`` records every ``record_every`` steps, plus the last."""
     return n_steps // record_every + 2 if n_steps else 1

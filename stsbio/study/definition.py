@@ -117,15 +117,9 @@ def resolve_study(name_or_path: Union[str, Path]) -> Path:
 
 
 def load_study(name_or_path: Union[str, Path]) -> Study:
-    try:
-        import tomllib
-    except ImportError:  # Python 3.10
-        import tomli as tomllib
+    from ..toml_file import read_toml
     path = resolve_study(name_or_path)
-    try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as err:
-        raise StudyError(f"{path}: not valid TOML: {err}") from None
+    raw = read_toml(path, StudyError, "study")
     root = path.resolve().parent
     unknown = sorted(set(raw) - {"name", "title", "report", "conditions"})
     if unknown:

@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import os
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..io import DataFileError
+from ..toml_file import tomllib  # tomli on Python 3.10
 
 __all__ = ["Manifest", "Participant", "TrialFiles", "read_manifest", "key_line"]
 
