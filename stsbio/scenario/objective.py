@@ -171,9 +171,6 @@ class _JointLoads:
         if self.k % self.every:
             return
         integ = view.integrator
-        if not hasattr(integ, "joint_reactions"):
-            raise RuntimeError("this stsbio build has no Integrator.joint_reactions "
-                               "(needed by the JointLoad measure)")
         self.names = integ.joint_names
         self.t.append(t)
         self.rows.append(np.array(integ.joint_reactions(), copy=True))

@@ -49,7 +49,6 @@ def optimize_study(study, *, runs: int = 1, scheduler: Optional[str] = None,
     """Optimize every condition (or those keyed in ``conditions``); returns key -> seconds."""
     from ..scenario import load_scenario, optimize_scenario
     say = log or (lambda s: None)
-    kind = evaluator or ("dask" if scheduler else None)
     cmd = command or " ".join(shlex.quote(a) for a in sys.argv)
     walls = {}
     for c in study.ordered_for_optimization():
@@ -70,11 +69,8 @@ def optimize_study(study, *, runs: int = 1, scheduler: Optional[str] = None,
             f.write(f"{stamp} {socket.gethostname()}: {cmd}\n")
         say(f"{c.key}: optimizing into {folder}")
         t0 = time.perf_counter()
-        kw = {}
-        if scheduler:
-            kw["evaluator"] = scheduler   # a dask address, "tcp://host:port"
-        elif kind:
-            kw["evaluator"] = kind
+        # a dask address ("tcp://host:port") or a local evaluator name
+        kw = {"evaluator": scheduler or evaluator} if (scheduler or evaluator) else {}
         optimize_scenario(sc, folder, seeds=tuple(range(1, runs + 1)), workers=workers,
                           resume=True, max_generations=max_generations,
                           progress=progress, **kw)
