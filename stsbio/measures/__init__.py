@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from typing import Mapping
 
+from .balance import BalanceOverFeet
 from .base import Measure, RangePenalty, time_average
 from .effort import CubedMuscleActivation, MotorTorque
 from .loads import GroundReactionForce, JointLoad
@@ -18,13 +19,13 @@ from .wang2012 import Wang2012, muscle_mass, wang2012_rates
 
 __all__ = ["Measure", "RangePenalty", "MeasureInput", "PelvisHeight", "Survival", "DofRange",
            "CubedMuscleActivation", "MotorTorque", "Wang2012", "JointLoad",
-           "GroundReactionForce", "MEASURE_TYPES", "make_measure", "wang2012_rates",
+           "GroundReactionForce", "BalanceOverFeet", "MEASURE_TYPES", "make_measure", "wang2012_rates",
            "muscle_mass", "time_average", "GRAVITY"]
 
 #: scenario ``type`` -> class
 MEASURE_TYPES: Mapping[str, type] = {c.kind: c for c in (
     PelvisHeight, Survival, DofRange, CubedMuscleActivation, MotorTorque, Wang2012,
-    JointLoad, GroundReactionForce)}
+    JointLoad, GroundReactionForce, BalanceOverFeet)}
 
 
 def make_measure(settings: Mapping) -> Measure:
