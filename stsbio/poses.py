@@ -247,22 +247,32 @@ def seated_pose(model: Union[str, Path, ModelSpec], strategy: str = "AC",
     return {n: float(st.q[i]) for i, n in enumerate(m.coordinate_names)}
 
 
-def standing_pose(model: Union[str, Path, ModelSpec], feet=None) -> dict[str, float]:
+def standing_pose(model: Union[str, Path, ModelSpec], feet=None,
+                  lean_deg: float = 0.0) -> dict[str, float]:
     """Upright standing: every coordinate 0 except the vertical pelvis translation, set so
-    the lowest contact sphere on a foot body (or the lowest body origin) touches y = 0."""
+    the lowest contact sphere on a foot body (or the lowest body origin) touches y = 0.
+    ``lean_deg``: the whole body leans forward about the ankles (pelvis_tilt = −lean,
+    ankle dorsiflexion = +lean, the OpenSim gait-model signs), feet flat."""
     from .compile import compile_model
     from .kinematics import body_transforms
     spec = _spec_of(model)
     m = compile_model(spec)
     st = m.make_state()
     st.q[:] = 0.0
+    if lean_deg:
+        lean = math.radians(lean_deg)
+        for c, v in (("pelvis_tilt", -lean), ("ankle_angle_r", lean), ("ankle_angle_l", lean)):
+            if c not in m.coordinate_index:
+                raise ValueError(f"standing_pose(lean_deg={lean_deg}): {spec.source_file} "
+                                 f"has no coordinate {c!r}")
+            st.set_coordinate(c, v)
     vert = "pelvis_ty" if "pelvis_ty" in m.coordinate_index else None
     if vert is None:
-        return {n: 0.0 for n in m.coordinate_names}
+        return {n: float(st.q[i]) for i, n in enumerate(m.coordinate_names)}
     if feet is None:
         feet = [g.name for g in spec.contact_geometry if isinstance(g, ContactSphereSpec)
                 and g.body.split("_")[0] in ("calcn", "toes", "talus", "foot")]
     geo = _spheres(spec, feet) if feet else []
     low = _lowest(m, st, geo) if geo else float(np.min(body_transforms(m, st)[:, 1, 3]))
-    st.set_coordinate(vert, -low)
+    st.set_coordinate(vert, st.q[m.coordinate_index[vert]] - low)
     return {n: float(st.q[i]) for i, n in enumerate(m.coordinate_names)}

@@ -80,3 +80,17 @@ def test_counts_only_from_seat_off(model):
     assert BalanceOverFeet().value(never_up) == 0.0
     m = make_measure({"type": "BalanceOverFeet", "weight": 100.0})
     assert m.score(0.02) == pytest.approx(2.0)
+
+
+def test_still_seated_counts_from_latest_seat_off(model):
+    t = np.linspace(0.0, 2.0, 401)
+    q = np.zeros((t.size, model.n_coordinates))
+    q[:, list(model.coordinate_names).index("lumbar_extension")] = math.radians(80)
+    seated = rec_of(model, t, q, seat_force(t, t >= 0))
+    late = BalanceOverFeet(latest_seat_off=1.0)
+    whole = BalanceOverFeet().outside(rec_of(model, t, q))[1]       # same pose throughout
+    assert late.value(seated) == pytest.approx(whole[0], rel=1e-9)
+    tt, _ = late.outside(seated)
+    assert tt[0] == pytest.approx(1.0) and tt[-1] == pytest.approx(2.0)
+    off_early = rec_of(model, t, q, seat_force(t, t < 0.5))       # left at 0.5 s: from 0.5
+    assert late.outside(off_early)[0][0] == pytest.approx(0.5)

@@ -13,10 +13,13 @@ forces whose name starts with ``ground``), shrunk by ``margin`` (m) on every sid
 Seat-off (:func:`seat_off_time`): the first time the ``seat`` contact force stays below
 ``seat_off_bw`` body weights for 50 ms; a model without a seat contact starts at
 ``start_time``.  A
-run that never leaves the seat scores 0 here (the height measure scores it).
+model still seated at ``latest_seat_off`` (s) counts from then, so staying seated with the
+mass centre behind the feet is not free; with the default (inf) a run that never leaves the
+seat scores 0 here (the height measure scores it).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -76,12 +79,15 @@ def foot_spheres(model) -> tuple[np.ndarray, np.ndarray]:
 class BalanceOverFeet(Measure):
     margin: float = 0.0
     seat_off_bw: float = 0.01
+    latest_seat_off: float = math.inf
 
     kind = "BalanceOverFeet"
 
     def outside(self, rec) -> tuple[np.ndarray, np.ndarray]:
         """(times, distance (m) outside the shrunk foot box) from seat-off to stop."""
         off = seat_off_time(rec, self.seat_off_bw)
+        if not off <= self.latest_seat_off:           # later, or never (nan)
+            off = self.latest_seat_off
         if not np.isfinite(off):
             return np.zeros(0), np.zeros(0)
         start = max(self.start_time, off)

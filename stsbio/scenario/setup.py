@@ -85,6 +85,7 @@ def controller_layout(scenario: Scenario, model):
             muscles=model.muscle_names, dof_names=model.coordinate_names,
             motor_dofs=motors, symmetric=c["symmetric"], control_step=c["control_step"],
             gains=THESIS_GAINS if c["gains"] == "thesis" else H1120_GAINS,
+            states=tuple(c["states"]),
             priors=c["priors"] or None, motor_chains=chains)
     except ValueError as err:
         raise ScenarioError(f"{scenario.source or '<scenario>'}: [controller]: {err}") from None
@@ -105,6 +106,28 @@ def _template(scenario: Scenario, layout):
     return t
 
 
+def _standing_with_arms(spec, model, seated: dict, lean_deg: float) -> dict:
+    """Standing where the seated pose's feet are (feet flat, leaning ``lean_deg`` forward)
+    with the seated pose's arm angles (a strategy's arms: AC crossed): the start of a
+    standing-balance stage, clear of the chair."""
+    import numpy as np
+    from ..measures.balance import foot_spheres
+    from ..poses import standing_pose
+    q = standing_pose(spec, lean_deg=lean_deg)
+    for n, v in seated.items():
+        if n.startswith(("arm_", "elbow_", "pro_sup")):
+            q[n] = v
+    idx, loc = foot_spheres(model)
+    p = np.empty_like(loc)
+    heel = []
+    for pose in (seated, q):
+        x = np.ascontiguousarray([pose[n] for n in model.coordinate_names], dtype=float)
+        model._sys.station_positions(x, idx, loc, p)
+        heel.append(p[:, 0].min())
+    q["pelvis_tx"] += heel[0] - heel[1]
+    return q
+
+
 def build(scenario: Scenario) -> Setup:
     from ..chair import add_environment
     from ..compile import compile_model
@@ -119,6 +142,8 @@ def build(scenario: Scenario) -> Setup:
     seat = p["seat"] or scenario["chair"]["seat"]
     try:
         q0 = seated_pose(spec, p["strategy"], seat, chair=chair)
+        if p["posture"] == "standing":
+            q0 = _standing_with_arms(spec, model, q0, p["lean_deg"])
     except (ValueError, StsbioError) as err:
         raise ScenarioError(f"{scenario.source or '<scenario>'}: [pose]: {err}") from None
     layout = controller_layout(scenario, model)

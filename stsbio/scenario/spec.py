@@ -10,6 +10,8 @@ A scenario is a TOML file (or the same structure as a dict, for scripted batches
     armrests = false
     [pose]
     strategy = "AC"                  # AC | AS | AP | TP (seated initial pose)
+    posture = "seated"               # or "standing": upright, the strategy's arms, feet
+    lean_deg = 3.0                   # flat, leaning forward lean_deg about the ankles
     [simulation]
     duration = 3.0                   # s
     dt = 0.001                       # s
@@ -23,6 +25,8 @@ A scenario is a TOML file (or the same structure as a dict, for scripted batches
     init_use_best = true             # the .par's best values are the mean (else its mean)
     use_init_std = true
     init_std_factor = 1.0
+    states = ["P1", "P2"]            # controller states in sequence (one duration each
+                                     # but the last is optimized)
     [[measures]]
     type = "PelvisHeight"
     weight = 10
@@ -55,13 +59,13 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
     "model": {"file": None},
     "chair": {"seat": "normal", "seat_height": None, "armrests": None,
               "armrest_height": None, "armrest_x": None, "armrest_z": None},
-    "pose": {"strategy": "AC", "seat": None},
+    "pose": {"strategy": "AC", "seat": None, "posture": "seated", "lean_deg": 3.0},
     "simulation": {"duration": 3.0, "dt": 0.001, "fall_height": 0.8, "fall_after": 1.5,
                    "joint_load_every": 10, "record_every": 1},
     "controller": {"gains": "thesis", "symmetric": False, "motor_feedback": "joint",
                    "motor_dofs": None, "init": None, "use_init_std": True, "init_use_best": True,
                    "init_std_factor": 1.0, "init_std_offset": 0.0, "control_step": 0.001,
-                   "priors": {}},
+                   "priors": {}, "states": ["P1", "P2"]},
     "optimizer": {"popsize": 10, "sigma": 1.0, "seed": 1, "max_generations": 1000,
                   "min_progress": 1e-4, "min_progress_window": 500, "max_errors": None,
                   "evaluator": "process", "workers": None},
@@ -70,7 +74,8 @@ _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": fl
           "joint_load_every": int, "record_every": int, "symmetric": bool,
           "use_init_std": bool, "init_use_best": bool, "init_std_factor": float, "init_std_offset": float,
           "control_step": float, "popsize": int, "sigma": float, "seed": int,
-          "max_generations": int, "min_progress": float, "min_progress_window": int}
+          "max_generations": int, "min_progress": float, "min_progress_window": int,
+          "posture": str, "lean_deg": float, "states": list}
 
 
 @dataclass
@@ -209,5 +214,13 @@ def from_dict(raw: Mapping, where: str = "<scenario>", base_dir: Optional[Path] 
     if c["motor_feedback"] not in ("joint", "body"):
         raise ScenarioError(f"{where}: [controller] motor_feedback = "
                             f"{c['motor_feedback']!r}: expected 'joint' or 'body'")
+    states = c["states"]
+    if not states or not all(isinstance(x, str) and x for x in states) or \
+            len(set(states)) != len(states):
+        raise ScenarioError(f"{where}: [controller] states = {states!r}: expected a list of "
+                            "distinct names")
+    if sections["pose"]["posture"] not in ("seated", "standing"):
+        raise ScenarioError(f"{where}: [pose] posture = {sections['pose']['posture']!r}: "
+                            "expected 'seated' or 'standing'")
     return Scenario(str(name), sections, [dict(m) for m in measures], source,
                     base_dir or Path.cwd())
