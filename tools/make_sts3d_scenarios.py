@@ -24,6 +24,10 @@ STRATEGIES = ("AC", "AS", "AP", "TP")
 CONDITIONS = ("normal", "low", "unloaded")
 ARM_DOFS = ("arm_flex", "arm_add", "arm_rot", "elbow_flex")
 AC_ARM_HALF_RANGE_DEG = 15.0
+#: per-strategy controller settings over base.toml's.  AC: three states (lean, rise, stand),
+#: its stand state from the standing-balance stage (curriculum/AC_stand.toml); the initial
+#: guess joins the rise stage's P1/P2 and that stage's P3 (tools/make_state_inits.py three).
+CONTROLLER = {"AC": {"states": ["P1", "P2", "P3"], "init": "init/AC_three_state.par"}}
 KNEE_LOAD = {"type": "JointLoad", "name": "knee_load", "joints": ["knee_r", "knee_l"],
              "max_bw": 3.0, "squared_penalty": 1.0, "weight": 10.0}
 
@@ -42,11 +46,12 @@ def scenario(base, strategy: str, condition: str):
                                  "max_deg": round(a + AC_ARM_HALF_RANGE_DEG, 1)})
     if condition == "unloaded":
         measures.append(dict(KNEE_LOAD))
-    init = base["controller"]["init"] if condition == "normal" else \
-        f"results/{strategy}_normal/best.par"
+    controller = dict(CONTROLLER.get(strategy, {}))
+    init = controller.get("init", base["controller"]["init"])
+    controller["init"] = init if condition == "normal" else f"results/{strategy}_normal/best.par"
     return base.with_changes(name=f"{strategy}_{condition}", chair={"seat": seat},
                              pose={"strategy": strategy, "seat": seat},
-                             controller={"init": init}, measures=measures)
+                             controller=controller, measures=measures)
 
 
 def main() -> None:

@@ -1,19 +1,31 @@
 #!/bin/sh
-# The 3-D study's arms-crossed, normal-seat optimization, in two stages.
-# Stage 1: from init/AC_from_late.par (the best of the late-start stage
-#   curriculum/AC_normal_late.toml, its P1 duration moved from 2.0 s to 1.2 s so the rise
-#   falls inside the thesis's 1.5 s window), population 16.  At generation 67 one candidate
-#   stood for the whole 3 s (fitness 31.6); the population then drifted to staying seated,
-#   so stage 1 was stopped at generation 124 and its standing candidate
-#   (init/AC_normal_stage1_best.par) starts stage 2.
-# Stage 2: from that candidate with sigma 0.3.  Resumable: rerun the same command to continue.
+# The 3-D study's arms-crossed, normal-seat optimization: a curriculum of four stages, each
+# warm-started from the one before (every stage's command is below; each is resumable:
+# rerun the same command to continue).
+#
+# 1. curriculum/AC_normal_late.toml: the fall test and the height measure from 2.2 s
+#    (results/AC_normal_late; not committed, its best is init/AC_from_late.par with the
+#    P1 duration moved from 2.0 to 1.2 s so the rise falls inside the 1.5 s window).
+# 2. AC_normal.toml with two states (P1 lean, P2 rise-and-stand), from init/AC_from_late.par,
+#    population 16: one candidate of generation 67 stood for 3 s but only by luck (it hops on
+#    its heels; parameter changes of 1e-4 make it fall) and the population drifted to staying
+#    seated, so the stage was stopped at generation 124.  Its stander is
+#    init/AC_normal_stage1_best.par.
+# 3. curriculum/AC_stand.toml: stand for 3 s from upright, a one-state controller P3 started
+#    from stage 2's P2 (init/AC_stand_init.par, tools/make_state_inits.py stand).
+# 4. AC_normal.toml with three states (P1 lean, P2 rise, P3 stand) from
+#    init/AC_three_state.par (tools/make_state_inits.py three: stage 2's P1/P2, stage 3's P3,
+#    P2 lasting 0.45 s: the stander's rise from the P1->P2 switch to upright).
 set -e
-if [ "$1" = "--stage1" ]; then
+case "$1" in
+--stage2)
     shift
     exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
         --init studies/sts3d/init/AC_from_late.par --out studies/sts3d/results/AC_normal_stage1 \
-        --seeds 1 --workers 2 --popsize 16 --max-generations 124 --resume "$@"
-fi
+        --seeds 1 --workers 2 --popsize 16 --max-generations 124 --resume "$@" ;;
+--stage3)
+    shift
+    exec sh studies/sts3d/curriculum/run_AC_stand.sh "$@" ;;
+esac
 exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
-    --init studies/sts3d/init/AC_normal_stage1_best.par --out studies/sts3d/results/AC_normal \
-    --seeds 1 --workers 2 --popsize 16 --sigma 0.3 --resume "$@"
+    --out studies/sts3d/results/AC_normal --seeds 1 --workers 2 --popsize 16 --sigma 0.5 --resume "$@"
