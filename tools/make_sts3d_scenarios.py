@@ -24,6 +24,8 @@ STRATEGIES = ("AC", "AS", "AP", "TP")
 CONDITIONS = ("normal", "low", "unloaded")
 ARM_DOFS = ("arm_flex", "arm_add", "arm_rot", "elbow_flex")
 AC_ARM_HALF_RANGE_DEG = 15.0
+#: per deg^2 outside the range: the AC arms drifted 26 deg at 0.01
+AC_ARM_WEIGHT = 0.1
 #: per-strategy controller settings over base.toml's.  AC: three states (lean, rise, stand),
 #: its stand state from the standing-balance stage (curriculum/AC_stand.toml); the initial
 #: guess joins the rise stage's P1/P2 and that stage's P3 (tools/make_state_inits.py three).
@@ -41,7 +43,7 @@ def scenario(base, strategy: str, condition: str):
             for d in ARM_DOFS:
                 c = f"{d}_{side}"
                 a = math.degrees(q[c])
-                measures.append({"type": "DofRange", "dof": c, "weight": 0.01,
+                measures.append({"type": "DofRange", "dof": c, "weight": AC_ARM_WEIGHT,
                                  "min_deg": round(a - AC_ARM_HALF_RANGE_DEG, 1),
                                  "max_deg": round(a + AC_ARM_HALF_RANGE_DEG, 1)})
     if condition == "unloaded":

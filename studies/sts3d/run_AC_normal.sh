@@ -15,7 +15,13 @@
 #    from stage 2's P2 (init/AC_stand_init.par, tools/make_state_inits.py stand).
 # 4. AC_normal.toml with three states (P1 lean, P2 rise, P3 stand) from
 #    init/AC_three_state.par (tools/make_state_inits.py three: stage 2's P1/P2, stage 3's P3,
-#    P2 lasting 0.45 s: the stander's rise from the P1->P2 switch to upright).
+#    P2 lasting 0.45 s: the stander's rise from the P1->P2 switch to upright), sigma 0.5
+#    (results/AC_normal_stage4a): 134 generations; its best (fitness 10.4) rose and stood but
+#    leaned forward at the end, used 3549 J and moved the crossed arms 26 deg.  Stages 2-4
+#    ran with the weights of commit f0e0ce3 (studies/sts3d/base.toml there).
+# 5. AC_normal.toml after raising the energy (Wang2012 1e-4 -> 2e-3 per J), balance
+#    (100 -> 300) and AC arm-range (0.01 -> 0.1) weights, from stage 4's best
+#    (init/AC_normal_stage4a_best.par), sigma 0.25.
 set -e
 case "$1" in
 --stage2)
@@ -26,6 +32,12 @@ case "$1" in
 --stage3)
     shift
     exec sh studies/sts3d/curriculum/run_AC_stand.sh "$@" ;;
+--stage4)
+    shift
+    exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
+        --init studies/sts3d/init/AC_three_state.par --out studies/sts3d/results/AC_normal_stage4a \
+        --seeds 1 --workers 2 --popsize 16 --sigma 0.5 --max-generations 134 --resume "$@" ;;
 esac
 exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
-    --out studies/sts3d/results/AC_normal --seeds 1 --workers 2 --popsize 16 --sigma 0.5 --resume "$@"
+    --init studies/sts3d/init/AC_normal_stage4a_best.par --out studies/sts3d/results/AC_normal \
+    --seeds 1 --workers 2 --popsize 16 --sigma 0.25 --resume "$@"
