@@ -9,14 +9,14 @@
 # 2. AC_normal.toml with two states (P1 lean, P2 rise-and-stand), from init/AC_from_late.par,
 #    population 16: one candidate of generation 67 stood for 3 s but only by luck (it hops on
 #    its heels; parameter changes of 1e-4 make it fall) and the population drifted to staying
-#    seated, so the stage was stopped at generation 124.  Its stander is
+#    seated, so the stage was stopped at generation 135.  Its stander is
 #    init/AC_normal_stage1_best.par.
 # 3. curriculum/AC_stand.toml: stand for 3 s from upright, a one-state controller P3 started
 #    from stage 2's P2 (init/AC_stand_init.par, tools/make_state_inits.py stand).
 # 4. AC_normal.toml with three states (P1 lean, P2 rise, P3 stand) from
 #    init/AC_three_state.par (tools/make_state_inits.py three: stage 2's P1/P2, stage 3's P3,
 #    P2 lasting 0.45 s: the stander's rise from the P1->P2 switch to upright), sigma 0.5
-#    (results/AC_normal_stage4a): 134 generations; its best (fitness 10.4) rose and stood but
+#    (results/AC_normal_stage4a): 143 generations; its best (fitness 10.4) rose and stood but
 #    leaned forward at the end, used 3549 J and moved the crossed arms 26 deg.  Stages 2-4
 #    ran with the weights of commit f0e0ce3 (studies/sts3d/base.toml there).
 # 5. AC_normal.toml after raising the energy (Wang2012 1e-4 -> 2e-3 per J), balance
@@ -28,7 +28,7 @@ case "$1" in
     shift
     exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
         --init studies/sts3d/init/AC_from_late.par --out studies/sts3d/results/AC_normal_stage1 \
-        --seeds 1 --workers 2 --popsize 16 --max-generations 124 --resume "$@" ;;
+        --seeds 1 --workers 2 --popsize 16 --max-generations 135 --resume "$@" ;;
 --stage3)
     shift
     exec sh studies/sts3d/curriculum/run_AC_stand.sh "$@" ;;
@@ -36,7 +36,7 @@ case "$1" in
     shift
     exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
         --init studies/sts3d/init/AC_three_state.par --out studies/sts3d/results/AC_normal_stage4a \
-        --seeds 1 --workers 2 --popsize 16 --sigma 0.5 --max-generations 134 --resume "$@" ;;
+        --seeds 1 --workers 2 --popsize 16 --sigma 0.5 --max-generations 143 --resume "$@" ;;
 esac
 exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
     --init studies/sts3d/init/AC_normal_stage4a_best.par --out studies/sts3d/results/AC_normal \
