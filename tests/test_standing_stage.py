@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from stsbio.scenario import ScenarioError, load_scenario
-from tests.scenario_cases import write_short_scenario
+from scenario_cases import write_short_scenario
 
 
 def _spheres_low_points(model, q):
