@@ -77,6 +77,11 @@ void Stepper::load_buffers(double t_in) {
         q_lock_[i] = b_.q[c];
         U[sys_.coord_u_[c]] = 0;
     }
+    enforce_couplers(Q, U);
+    s_.setTime(t_in);
+}
+
+void Stepper::enforce_couplers(SimTK::Vector& Q, SimTK::Vector& U) const {
     for (size_t i = 0; i < sys_.couplers_.size(); ++i) {
         const Coupler& k = sys_.couplers_[i];
         const ScalarFunction* f = sys_.coupler_fns_[i].get();
@@ -84,7 +89,6 @@ void Stepper::load_buffers(double t_in) {
         Q[sys_.coord_q_[k.dependent]] = f->value(x);
         U[sys_.coord_u_[k.dependent]] = f->deriv(x, 1) * U[sys_.coord_u_[k.independent]];
     }
-    s_.setTime(t_in);
 }
 
 void Stepper::write_buffers() {
@@ -236,13 +240,7 @@ int Stepper::step(double t_in) {
         for (int i = 0; i < Q.size(); ++i) Q[i] += h_ * qdot_[i];
         for (size_t i = 0; i < sys_.locks_.size(); ++i) Q[sys_.coord_q_[sys_.locks_[i]]] = q_lock_[i];
         SimTK::Vector& U2 = s_.updU();
-        for (size_t i = 0; i < sys_.couplers_.size(); ++i) {
-            const Coupler& k = sys_.couplers_[i];
-            const ScalarFunction* f = sys_.coupler_fns_[i].get();
-            const double x = Q[sys_.coord_q_[k.independent]];
-            Q[sys_.coord_q_[k.dependent]] = f->value(x);
-            U2[sys_.coord_u_[k.dependent]] = f->deriv(x, 1) * U2[sys_.coord_u_[k.independent]];
-        }
+        enforce_couplers(Q, U2);
         s_.setTime(t_bak_ + h_);
         // 4. checks
         for (int c = 0; c < n_ && status == STEP_OK; ++c) {

@@ -350,6 +350,9 @@ public:
 private:
     bool sync(double t_in);        // load q/u from buffers if they changed; true if reloaded
     void load_buffers(double t_in);
+    // the dependent coordinates of every coupler from its independent one: q = f(x),
+    // u = f'(x)·u_x (Q, U: the state's vectors, taken with updQ/updU by the caller)
+    void enforce_couplers(SimTK::Vector& Q, SimTK::Vector& U) const;
     int evaluate_current();        // realize Velocity, outputs, state-dependent forces; status
     void write_buffers();
     int assemble_forces();         // step inputs + state-dependent forces -> DiscreteForces

@@ -468,6 +468,16 @@ def _simulation_elements(spec, sys_, coords, coord_index, body_index, warnings) 
             raise ModelError(f"{type(f).__name__[:-4]} '{f.name}': {e}", f.source) from None
         contact_names.append(name)
 
+    def add_hunt_crossley_pairs(f, model_kind, pairs):
+        """Every pair of ``f`` (a ContactForce or HuntCrossleyForce: the same parameters),
+        named ``f.name`` when it is the only one, else ``f.name.a.b``."""
+        params = (float(f.stiffness), float(f.dissipation), float(f.static_friction),
+                  float(f.dynamic_friction), float(f.viscous_friction),
+                  float(f.transition_velocity), 0.0, 0.0, 0.0)
+        for a, b in pairs:
+            add_pair(f, model_kind, a, b, params,
+                     f.name if len(pairs) == 1 else f"{f.name}.{a}.{b}")
+
     for f in spec.forces:
         if isinstance(f, ContactForceSpec):
             pairs = [(a, b) for a in f.geometry_a for b in f.geometry_b
@@ -480,11 +490,7 @@ def _simulation_elements(spec, sys_, coords, coord_index, body_index, warnings) 
                 warnings.append(warning_text(f"ContactForce '{f.name}' has no geometry pair on "
                                              "two different bodies; it applies nothing",
                                              f.source))
-            params = (float(f.stiffness), float(f.dissipation), float(f.static_friction),
-                      float(f.dynamic_friction), float(f.viscous_friction),
-                      float(f.transition_velocity), 0.0, 0.0, 0.0)
-            for a, b in pairs:
-                add_pair(f, 0, a, b, params, f.name if len(pairs) == 1 else f"{f.name}.{a}.{b}")
+            add_hunt_crossley_pairs(f, 0, pairs)
         elif isinstance(f, HuntCrossleyForceSpec):
             for g in f.geometry:
                 if g not in geoms:
@@ -499,11 +505,7 @@ def _simulation_elements(spec, sys_, coords, coord_index, body_index, warnings) 
                             geoms[b], ContactHalfSpaceSpec):
                         a, b = b, a
                     pairs.append((a, b))
-            params = (float(f.stiffness), float(f.dissipation), float(f.static_friction),
-                      float(f.dynamic_friction), float(f.viscous_friction),
-                      float(f.transition_velocity), 0.0, 0.0, 0.0)
-            for a, b in pairs:
-                add_pair(f, 1, a, b, params, f.name if len(pairs) == 1 else f"{f.name}.{a}.{b}")
+            add_hunt_crossley_pairs(f, 1, pairs)
         elif isinstance(f, SmoothSphereHalfSpaceForceSpec):
             if not isinstance(geoms.get(f.sphere), ContactSphereSpec) or not isinstance(
                     geoms.get(f.half_space), ContactHalfSpaceSpec):

@@ -83,17 +83,9 @@ class _InPlace:
         a[...] = np.broadcast_to(np.asarray(value, dtype=float), a.shape)
 
 
-class _Output:
+class _Output(_InPlace):
     """A preallocated output array (read-only attribute; the array itself is written by the
     shim after every step)."""
-
-    def __set_name__(self, owner, name):
-        self.attr = "_" + name
-
-    def __get__(self, obj, objtype=None):
-        if obj is None:
-            return self
-        return getattr(obj, self.attr)
 
     def __set__(self, obj, value):
         raise AttributeError(f"{self.attr[1:]} is an output of the integrator")
