@@ -110,6 +110,14 @@ def test_ground_reaction_force_limit_in_body_weights(model):
     m = GroundReactionForce(max_bw=1.4)
     assert m.peak(rec) == pytest.approx(1.6)
     assert m.value(rec) == pytest.approx(0.2)
+    # a lower bound: hopping (the feet unloaded half the time) costs, standing does not
+    assert GroundReactionForce(min_bw=1.0, max_bw=2.0).value(rec) == 0.0
+    hop = f.copy()
+    hop[t >= 1.0, 1] = 0.0                             # in the air for the second half
+    rec = make_rec(model, t, contact={"ground_r": hop, "ground_l": hop.copy()})
+    low = GroundReactionForce(min_bw=1.0, max_bw=2.0, abs_penalty=0.0, squared_penalty=1.0,
+                              start_time=1.0)
+    assert low.value(rec) == pytest.approx(1.0)       # (1.0 - 0)^2 throughout the window
 
 
 def test_joint_load_from_sampled_reactions(model):

@@ -59,10 +59,12 @@ class JointLoad(Measure):
 
 @dataclass
 class GroundReactionForce(Measure):
-    """Vertical ground reaction force (both feet) / BW kept below ``max_bw``: the
+    """Vertical ground reaction force (both feet) / BW kept below ``max_bw`` (and above
+    ``min_bw``: a standing model that hops or lifts its feet drops below it): the
     time-average (or with ``aggregate = "max"`` the largest) range penalty."""
 
     max_bw: float = 1.4
+    min_bw: float = -math.inf
     abs_penalty: float = 1.0
     squared_penalty: float = 0.0
     aggregate: str = "mean"
@@ -83,7 +85,7 @@ class GroundReactionForce(Measure):
 
     def value(self, rec) -> float:
         w = self._window(rec)
-        pen = RangePenalty(max=self.max_bw, abs_penalty=self.abs_penalty,
+        pen = RangePenalty(min=self.min_bw, max=self.max_bw, abs_penalty=self.abs_penalty,
                            squared_penalty=self.squared_penalty)
         return aggregate(rec.t[w], pen(self.grf_bw(rec)[w]), self.aggregate)
 
