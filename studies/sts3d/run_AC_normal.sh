@@ -21,7 +21,12 @@
 #    ran with the weights of commit f0e0ce3 (studies/sts3d/base.toml there).
 # 5. AC_normal.toml after raising the energy (Wang2012 1e-4 -> 2e-3 per J), balance
 #    (100 -> 300) and AC arm-range (0.01 -> 0.1) weights, from stage 4's best
-#    (init/AC_normal_stage4a_best.par), sigma 0.25.
+#    (init/AC_normal_stage4a_best.par), sigma 0.25 (results/AC_normal_stage5): the
+#    population's median fell; stopped at generation 112.
+# 6. curriculum/AC_stand_quiet.toml (run_AC_stand_quiet.sh): the standing stage again, from
+#    stage 3's best, with a penalty on GRF below 0.7 BW (hopping); 180 generations.
+# 7. AC_normal.toml with three states from init/AC_three_state_quiet.par (stage 4's P1/P2
+#    and P2 duration 0.33 s, stage 6's P3), sigma 0.2.
 set -e
 case "$1" in
 --stage2)
@@ -32,6 +37,14 @@ case "$1" in
 --stage3)
     shift
     exec sh studies/sts3d/curriculum/run_AC_stand.sh "$@" ;;
+--stage5)
+    shift
+    exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
+        --init studies/sts3d/init/AC_normal_stage4a_best.par --out studies/sts3d/results/AC_normal_stage5 \
+        --seeds 1 --workers 2 --popsize 16 --sigma 0.25 --max-generations 112 --resume "$@" ;;
+--stage6)
+    shift
+    exec sh studies/sts3d/curriculum/run_AC_stand_quiet.sh "$@" ;;
 --stage4)
     shift
     exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
@@ -39,5 +52,5 @@ case "$1" in
         --seeds 1 --workers 2 --popsize 16 --sigma 0.5 --max-generations 143 --resume "$@" ;;
 esac
 exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
-    --init studies/sts3d/init/AC_normal_stage4a_best.par --out studies/sts3d/results/AC_normal \
-    --seeds 1 --workers 2 --popsize 16 --sigma 0.25 --resume "$@"
+    --init studies/sts3d/init/AC_three_state_quiet.par --out studies/sts3d/results/AC_normal \
+    --seeds 1 --workers 2 --popsize 16 --sigma 0.2 --resume "$@"
