@@ -28,7 +28,8 @@
 # 7. AC_normal.toml with three states from init/AC_three_state_quiet.par (stage 4's P1/P2
 #    and P2 duration 0.33 s, stage 6's P3), sigma 0.2; stopped at generation 308 (sigma 0.035).
 # 8. curriculum/AC_normal_energy.toml (run_AC_normal_energy.sh): the energy weight raised,
-#    from stage 7's best (init/AC_normal_stage7_best.par).
+#    from stage 7's best (init/AC_normal_stage7_best.par); stopped at generation 108 (the
+#    energy fell by 2 %, sigma 0.1 -> 0.02).
 set -e
 case "$1" in
 --stage2)
