@@ -22,7 +22,8 @@ pybind11_add_module(_shim NO_EXTRAS
     shim/contact_geometry.cpp
     shim/contact_broadphase.cpp
     shim/contact_force.cpp
-    shim/integrator.cpp)
+    shim/integrator.cpp
+    shim/direct_couplers.cpp)
 target_link_libraries(_shim PRIVATE SimTKsimbody SimTKmath SimTKcommon)
 target_compile_options(_shim PRIVATE -O2 -Wno-deprecated-declarations)
 

@@ -5,7 +5,8 @@
 //   1. body forces = contacts + sum_m T_m * (unit-tension path forces of m); mobility forces
 //      = limit forces + actuators (clamped control * optimal force) + caller's generalized
 //      forces + moving-path-point terms; stored in the state's DiscreteForces;
-//   2. realize Acceleration (gravity, constraints: couplers and locks) -> udot;
+//   2. realize Acceleration (gravity, locks) -> udot, plus the couplers' multipliers
+//      (direct_couplers.cpp);
 //   3. u += h udot; q += h N(q) u (multiplyByN at the old q: Euler-angle rates for Ball/Free);
 //      locked: u = 0, q held; coupled: q_dep = f(q_ind), u_dep = f'(q_ind) u_ind;
 //   4. t += h; check q, u finite (else NAN) and |u| <= max_speed (else BLOWUP);
@@ -36,8 +37,18 @@ Stepper::Stepper(System& sys, double dt, const StepperBuffers& buf, double t0, d
     sys_.matter_.setUseEulerAngles(s_, true);
     sys_.system_.realizeModel(s_);
     sys_.apply_locks(s_);
+    for (size_t i = 0; i < sys_.couplers_.size(); ++i) {
+        if (!sys_.coupler_direct_[i]) continue;
+        sys_.matter_.getConstraint(sys_.coupler_constraints_[i]).disable(s_);
+        direct_.push_back(static_cast<int>(i));
+    }
     sys_.system_.realize(s_, SimTK::Stage::Instance);
     const int nu = s_.getNU(), nq = s_.getNQ();
+    g_.resize(nu);
+    R_.assign(direct_.size(), SimTK::Vector(nu, 0.0));
+    A_.assign(direct_.size() * direct_.size(), 0.0);
+    rhs_.assign(direct_.size(), 0.0);
+    d1_.assign(direct_.size(), 0.0);
     udot_.resize(nu); qdot_.resize(nq); Ubak_.resize(nu); Qbak_.resize(nq);
     mob_.resize(nu); mob_state_.resize(nu);
     F_.resize(nb_); F_state_.resize(nb_);
@@ -224,8 +235,7 @@ int Stepper::step(double t_in) {
     int status = STEP_OK;
     try {
         // 2. accelerations
-        sys_.system_.realize(s_, SimTK::Stage::Acceleration);
-        udot_ = s_.getUDot();
+        realize_udot();
         // 3. update
         SimTK::Vector& U = s_.updU();
         for (int i = 0; i < U.size(); ++i) U[i] += h_ * udot_[i];

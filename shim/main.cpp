@@ -169,7 +169,8 @@ PYBIND11_MODULE(_shim, m) {
              })
         .def("set_path_enabled", &System::set_path_enabled)
         .def("set_engine_options", &System::set_engine_options, py::arg("native_custom_joints"),
-             py::arg("mobilizer_locks"), py::arg("contact_broadphase") = true)
+             py::arg("mobilizer_locks"), py::arg("contact_broadphase") = true,
+             py::arg("direct_couplers") = true)
         .def("finalize", &System::finalize)
         .def_property_readonly("n_limit_forces", &System::n_limit_forces)
         .def_property_readonly("n_actuators", &System::n_actuators)

@@ -79,8 +79,8 @@ int Stepper::joint_reactions(double t_in, double* out) {
     const int st = assemble_forces();
     if (st != STEP_OK) { fill_nan(); return st; }
     try {
-        sys_.system_.realize(s_, SimTK::Stage::Acceleration);
-        sys_.newton_euler_reactions(s_, s_.getUDot(), &F_, out);
+        realize_udot();
+        sys_.newton_euler_reactions(s_, udot_, &F_, out);
     } catch (const std::exception& e) {
         msg_ = std::string("Simbody failed to compute accelerations: ") + e.what();
         fill_nan();

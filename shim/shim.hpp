@@ -194,10 +194,14 @@ public:
     // default; off gives OpenSim's construction (FunctionBased, ConstantSpeed) for testing.
     // contact_broadphase: skip the narrow phase of pairs whose bounding spheres keep apart
     // (contact_broadphase.cpp; forces unchanged, on by default).
-    void set_engine_options(bool native_custom_joints, bool mobilizer_locks, bool contact_broadphase = true) {
+    // direct_couplers: a Stepper solves the coordinate couplers' multipliers itself
+    // (direct_couplers.cpp; same dynamics, on by default) instead of by Simbody's constraints.
+    void set_engine_options(bool native_custom_joints, bool mobilizer_locks, bool contact_broadphase = true,
+                            bool direct_couplers = true) {
         native_custom_ = native_custom_joints;
         mobilizer_locks_ = mobilizer_locks;
         contact_broadphase_ = contact_broadphase;
+        direct_couplers_ = direct_couplers;
     }
     void finalize();
 
@@ -291,9 +295,14 @@ private:
     std::vector<char> path_enabled_;
     std::vector<int> locks_;                          // locked coordinates
     std::vector<SimTK::ConstraintIndex> lock_constraints_;  // disabled by default
+    // per coupler: its Simbody constraint (used by the System's own dynamics) and whether a
+    // Stepper solves it itself (direct_couplers.cpp; all or none: only when the couplers are
+    // the only constraints and touch no locked coordinate)
+    std::vector<SimTK::ConstraintIndex> coupler_constraints_;
+    std::vector<char> coupler_direct_;
     std::vector<std::string> mobilizer_types_{"Ground"};  // per mobilized body
     std::vector<int> locked_mobods_;                  // mobilizers locked as a whole
-    bool native_custom_ = true, mobilizer_locks_ = true, contact_broadphase_ = true;
+    bool native_custom_ = true, mobilizer_locks_ = true, contact_broadphase_ = true, direct_couplers_ = true;
     void apply_locks(SimTK::State& s) const;          // in a Stepper's state (Model stage)
     std::vector<LimitForce> limits_;
     std::vector<Actuator> actuators_;
@@ -354,6 +363,8 @@ private:
     // u = f'(x)·u_x (Q, U: the state's vectors, taken with updQ/updU by the caller)
     void enforce_couplers(SimTK::Vector& Q, SimTK::Vector& U) const;
     int evaluate_current();        // realize Velocity, outputs, state-dependent forces; status
+    // realize Acceleration -> udot_, with the direct couplers' multipliers (direct_couplers.cpp)
+    void realize_udot();
     void write_buffers();
     int assemble_forces();         // step inputs + state-dependent forces -> DiscreteForces
     void path_geometry();          // unit-tension forces of every path at the current state
@@ -370,6 +381,11 @@ private:
     SimTK::Vector udot_, qdot_, Ubak_, Qbak_, mob_;
     SimTK::Vector_<SimTK::SpatialVec> F_state_, F_;
     SimTK::Vector mob_state_;
+    // couplers solved here (ids into System::couplers_): their constraints are disabled in s_
+    std::vector<int> direct_;
+    SimTK::Vector g_;                          // scratch: one coupler's constraint row G_j^T
+    std::vector<SimTK::Vector> R_;             // per direct coupler: M^-1 G_j^T
+    std::vector<double> A_, rhs_, d1_;         // the multipliers' system
     // per path: unit-tension spatial forces per body (entries [start, end))
     std::vector<int> pf_start_, pf_body_;
     std::vector<SimTK::SpatialVec> pf_force_;

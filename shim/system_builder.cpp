@@ -294,8 +294,17 @@ void System::finalize() {
             SimTK::MobilizedBodyIndex(coord_slot_[k.dependent].mobod)};
         std::vector<SimTK::MobilizerQIndex> qs{SimTK::MobilizerQIndex(coord_slot_[k.independent].which),
                                                SimTK::MobilizerQIndex(coord_slot_[k.dependent].which)};
-        SimTK::Constraint::CoordinateCoupler(matter_, make_coupler_function(functions_, k.fn), bodies, qs);
+        SimTK::Constraint::CoordinateCoupler cc(matter_, make_coupler_function(functions_, k.fn), bodies, qs);
+        coupler_constraints_.push_back(cc.getConstraintIndex());
     }
+    // The Stepper's multipliers (direct_couplers.cpp) use M^-1, which respects locked
+    // mobilizers but not other constraints: solve the couplers there only when they are the
+    // system's only constraints and none touches a locked coordinate.
+    bool direct = direct_couplers_ && lock_constraints_.empty();
+    for (const Coupler& k : couplers_)
+        direct = direct && std::find(locks_.begin(), locks_.end(), k.dependent) == locks_.end() &&
+                 std::find(locks_.begin(), locks_.end(), k.independent) == locks_.end();
+    coupler_direct_.assign(couplers_.size(), direct);
     system_.realizeTopology();
     work_ = system_.getDefaultState();
     matter_.setUseEulerAngles(work_, true);

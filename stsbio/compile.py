@@ -63,9 +63,10 @@ __all__ = ["compile_model"]
 
 #: engine choices passed to the shim (tests switch them off to compare with OpenSim's
 #: construction: FunctionBased mobilizers for every CustomJoint, ConstantSpeed locks;
-#: contact_broadphase off runs every contact pair's narrow-phase test, same forces)
+#: contact_broadphase off runs every contact pair's narrow-phase test, same forces;
+#: direct_couplers off leaves the coordinate couplers to Simbody's constraints, same dynamics)
 _ENGINE_OPTIONS = {"native_custom_joints": True, "mobilizer_locks": True,
-                   "contact_broadphase": True}
+                   "contact_broadphase": True, "direct_couplers": True}
 
 _N_COORDS = {"PinJoint": 1, "SliderJoint": 1, "WeldJoint": 0, "UniversalJoint": 2,
              "BallJoint": 3, "FreeJoint": 6, "PlanarJoint": 3, "GimbalJoint": 3}
@@ -308,7 +309,8 @@ def compile_model(spec: ModelSpec):
     sys_ = _shim.System()
     sys_.set_engine_options(bool(_ENGINE_OPTIONS["native_custom_joints"]),
                             bool(_ENGINE_OPTIONS["mobilizer_locks"]),
-                            bool(_ENGINE_OPTIONS.get("contact_broadphase", True)))
+                            bool(_ENGINE_OPTIONS.get("contact_broadphase", True)),
+                            bool(_ENGINE_OPTIONS.get("direct_couplers", True)))
     sys_.set_gravity(g)
     table = _FunctionTable(sys_)
     body_index = {GROUND: 0}
