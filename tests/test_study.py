@@ -80,9 +80,14 @@ def test_table3_matches_replayed_measures(planar_report):
     row = t3.iloc[0]
     a = rep["analyses"][study.conditions[0].key]
     assert row.solution == "replayed"
-    # the energy is the Wang2012 measure of the scenario (whole simulation, basal included)
+    # the energy is Wang2012 (basal included) over the STS motion (thesis 3.6); over the
+    # whole simulation it is the scenario's own Wang2012 measure
     ev = a.replay.evaluation
-    assert row.metabolic_energy_J == pytest.approx(ev.values["Wang2012"], rel=1e-5)
+    assert row.metabolic_energy_sim_J == pytest.approx(ev.values["Wang2012"], rel=1e-5)
+    from stsbio.measures import Wang2012
+    rise = Wang2012(start_time=a.events.start, stop_time=a.events.end).value(ev.record)
+    assert row.metabolic_energy_J == pytest.approx(rise, rel=1e-5)
+    assert 0 < row.metabolic_energy_J < row.metabolic_energy_sim_J
     assert row.peak_knee_load_bw == pytest.approx(a.metrics["peak_knee_load_bw"], rel=1e-5)
     assert 0.5 < row.peak_knee_load_bw < 50
     assert math.isnan(row.peak_push_off_bw)         # AC: no push-off reported

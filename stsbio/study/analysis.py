@@ -10,8 +10,10 @@ Conventions (stated in the report):
 * The rise (0-100 %) runs from movement onset to the end of the rise
   (:func:`stsbio.timenorm.detect_rises`: pelvis height, hip flexion as the lean, the seat's
   vertical force for seat-off).
-* Metabolic energy: Wang2012 over the whole simulation, basal included (SCONE's measure);
-  ``metabolic_energy_rise_J`` over the rise only.  Peaks of the GRF, push-off force and
+* Metabolic energy: Wang2012, basal included, "over the duration of the STS motion"
+  (thesis 3.6): from movement onset to the end of the rise, the window the figures
+  normalize; ``metabolic_energy_sim_J`` over the whole simulation (what the optimization's
+  Wang2012 measure integrates, standing included).  Peaks of the GRF, push-off force and
   knee load are taken from movement onset to the end of the simulation (the first
   instants, where the model settles onto the chair, are left out).
 * Push-off force of an arm: the magnitude of the vector sum of its hand and forearm contact
@@ -176,9 +178,9 @@ def analyze(rp) -> Analysis:
     after = t >= events.start
     k_after = kt >= events.start
     metrics = {
-        "metabolic_energy_J": Wang2012().breakdown(rec)["total"],
-        "metabolic_energy_rise_J": (Wang2012(start_time=events.start, stop_time=events.end)
-                                    .breakdown(rec)["total"]),
+        "metabolic_energy_J": (Wang2012(start_time=events.start, stop_time=events.end)
+                               .breakdown(rec)["total"]),
+        "metabolic_energy_sim_J": Wang2012().breakdown(rec)["total"],
         "peak_push_off_bw": float(np.max(push_mag["r"][after] + push_mag["l"][after])),
         "peak_push_off_r_bw": float(np.max(push_mag["r"][after])),
         "peak_push_off_l_bw": float(np.max(push_mag["l"][after])),

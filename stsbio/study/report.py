@@ -95,7 +95,9 @@ def _page(study, frame, states, checks, across, analyses, figs, wall) -> str:
              f"conditions, {sum(1 for s in states.values() if s.startswith(REPLAYED))} replayed "
              f"(wall time {wall:.0f} s). Thesis values: {html.escape(THESIS_SOURCE)}.</p>",
              "<h2>Table 3</h2>", table3_html(frame),
-             "<p>Metabolic energy: Wang2012 over the whole simulation, basal included. Push-off:"
+             "<p>Metabolic energy: Wang2012, basal included, over the STS motion (movement onset to"
+             " the end of the rise, thesis 3.6; over the whole simulation in table3.csv's"
+             " metabolic_energy_sim_J). Push-off:"
              " both arms' hand and forearm forces on chair and legs summed. Knee load: the "
              "reaction of all forces (muscles included) on the tibia, larger knee. Peaks from "
              "movement onset on. Files: <a href='table3.csv'>table3.csv</a>, "
