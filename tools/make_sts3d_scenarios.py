@@ -23,13 +23,15 @@ HERE = Path(__file__).resolve().parents[1] / "studies" / "sts3d"
 STRATEGIES = ("AC", "AS", "AP", "TP")
 CONDITIONS = ("normal", "low", "unloaded")
 ARM_DOFS = ("arm_flex", "arm_add", "arm_rot", "elbow_flex")
-AC_ARM_HALF_RANGE_DEG = 15.0
-#: per deg^2 outside the range: the AC arms drifted 26 deg at 0.01
-AC_ARM_WEIGHT = 0.1
+#: the report accepts +-15 deg; the measure's window is narrower to leave a margin
+AC_ARM_HALF_RANGE_DEG = 10.0
+#: per deg^2 outside the range (time-averaged): the AC arms drifted 26 deg at 0.01 and
+#: their elbows 29 deg at 0.1 (curriculum stage 7)
+AC_ARM_WEIGHT = 1.0
 #: per-strategy controller settings over base.toml's.  AC: three states (lean, rise, stand),
-#: its stand state from the standing-balance stage (curriculum/AC_stand.toml); the initial
-#: guess joins the rise stage's P1/P2 and that stage's P3 (tools/make_state_inits.py three).
-CONTROLLER = {"AC": {"states": ["P1", "P2", "P3"], "init": "init/AC_three_state.par"}}
+#: warm-started from the curriculum's stage 7 best (curriculum/runs/README.md: its stand
+#: state from the standing-balance stages, its rise from stage 4).
+CONTROLLER = {"AC": {"states": ["P1", "P2", "P3"], "init": "init/AC_normal_stage7_best.par"}}
 KNEE_LOAD = {"type": "JointLoad", "name": "knee_load", "joints": ["knee_r", "knee_l"],
              "max_bw": 3.0, "squared_penalty": 1.0, "weight": 10.0}
 

@@ -1,7 +1,8 @@
 #!/bin/sh
-# The 3-D study's arms-crossed, normal-seat optimization: a curriculum of four stages, each
+# The 3-D study's arms-crossed, normal-seat optimization: a curriculum of stages, each
 # warm-started from the one before (every stage's command is below; each is resumable:
-# rerun the same command to continue).
+# rerun the same command to continue).  Each stage ran under the scenario as it was then:
+# curriculum/runs/<stage>/scenario.toml; AC_normal.toml's measures changed for stage 10.
 #
 # 1. curriculum/AC_normal_late.toml: the fall test and the height measure from 2.2 s
 #    (results/AC_normal_late; not committed, its best is init/AC_from_late.par with the
@@ -53,7 +54,14 @@ case "$1" in
     exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
         --init studies/sts3d/init/AC_three_state.par --out studies/sts3d/results/AC_normal_stage4a \
         --seeds 1 --workers 2 --popsize 16 --sigma 0.5 --max-generations 143 --resume "$@" ;;
+--stage7)
+    shift
+    exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
+        --init studies/sts3d/init/AC_three_state_quiet.par --out studies/sts3d/results/AC_normal_stage7 \
+        --seeds 1 --workers 2 --popsize 16 --sigma 0.2 --resume "$@" ;;
 esac
-exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
-    --init studies/sts3d/init/AC_three_state_quiet.par --out studies/sts3d/results/AC_normal \
-    --seeds 1 --workers 2 --popsize 16 --sigma 0.2 --resume "$@"
+# 10. the final AC_normal run: the scenario's measures as committed (base.toml: pelvis aim
+#     0.90 m, GRF_peak above 1.5 BW at weight 30; AC arm windows +-10 deg at weight 1), from
+#     stage 7's best (the scenario's init).
+exec python -m stsbio optimize studies/sts3d/AC_normal.toml --out studies/sts3d/results/AC_normal \
+    --seeds 1 --workers 2 --popsize 16 --sigma 0.15 --resume "$@"
