@@ -59,6 +59,13 @@ case "$1" in
     exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
         --init studies/sts3d/init/AC_three_state_quiet.par --out studies/sts3d/results/AC_normal_stage7 \
         --seeds 1 --workers 2 --popsize 16 --sigma 0.2 --resume "$@" ;;
+--stage10)
+    shift
+    exec python -m stsbio optimize studies/sts3d/AC_normal.toml --out studies/sts3d/results/AC_normal_stage10 \
+        --seeds 1 --workers 2 --popsize 16 --sigma 0.15 --resume "$@" ;;
+--stage11)
+    shift
+    exec sh studies/sts3d/curriculum/run_AC_stand_calm.sh "$@" ;;
 esac
 # 10. the final AC_normal run: the scenario's measures as committed (base.toml: pelvis aim
 #     0.90 m, GRF_peak above 1.5 BW at weight 30; AC arm windows +-10 deg at weight 1), from
