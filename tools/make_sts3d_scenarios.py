@@ -29,9 +29,9 @@ AC_ARM_HALF_RANGE_DEG = 10.0
 #: their elbows 29 deg at 0.1 (curriculum stage 7)
 AC_ARM_WEIGHT = 1.0
 #: per-strategy controller settings over base.toml's.  AC: three states (lean, rise, stand),
-#: warm-started from the curriculum's stage 7 best (curriculum/runs/README.md: its stand
-#: state from the standing-balance stages, its rise from stage 4).
-CONTROLLER = {"AC": {"states": ["P1", "P2", "P3"], "init": "init/AC_normal_stage7_best.par"}}
+#: warm-started from the curriculum (curriculum/runs/README.md): stage 7's lean and rise
+#: states with stage 12's quiet stand state (tools/make_state_inits.py three).
+CONTROLLER = {"AC": {"states": ["P1", "P2", "P3"], "init": "init/AC_three_state_calm.par"}}
 KNEE_LOAD = {"type": "JointLoad", "name": "knee_load", "joints": ["knee_r", "knee_l"],
              "max_bw": 3.0, "squared_penalty": 1.0, "weight": 10.0}
 

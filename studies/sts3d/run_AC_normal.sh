@@ -62,13 +62,17 @@ case "$1" in
 --stage10)
     shift
     exec python -m stsbio optimize studies/sts3d/AC_normal.toml --out studies/sts3d/results/AC_normal_stage10 \
-        --seeds 1 --workers 2 --popsize 16 --sigma 0.15 --resume "$@" ;;
+        --init studies/sts3d/init/AC_normal_stage7_best.par --seeds 1 --workers 2 --popsize 16 --sigma 0.15 --resume "$@" ;;
 --stage11)
     shift
     exec sh studies/sts3d/curriculum/run_AC_stand_calm.sh "$@" ;;
+--stage12)
+    shift
+    exec sh studies/sts3d/curriculum/run_AC_stand_fresh.sh "$@" ;;
 esac
-# 10. the final AC_normal run: the scenario's measures as committed (base.toml: pelvis aim
-#     0.90 m, GRF_peak above 1.5 BW at weight 30; AC arm windows +-10 deg at weight 1), from
-#     stage 7's best (the scenario's init).
+# 13. the AC_normal run: the scenario's measures as committed, from its init
+#     init/AC_three_state_calm.par (stage 7's P1/P2, stage 12's quiet P3; P2.duration 0.31 s):
+#     python tools/make_state_inits.py three studies/sts3d/init/AC_normal_stage7_best.par \
+#         studies/sts3d/init/AC_stand_fresh_best.par studies/sts3d/init/AC_three_state_calm.par --p2-duration 0.31
 exec python -m stsbio optimize studies/sts3d/AC_normal.toml --out studies/sts3d/results/AC_normal \
     --seeds 1 --workers 2 --popsize 16 --sigma 0.15 --resume "$@"
