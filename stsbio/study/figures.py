@@ -77,11 +77,15 @@ def _columns(group, analyses) -> list:
 
 
 def _events(ax, a) -> None:
-    for x, lab, ls in ((a.percent_of(a.replay.state_transition), "ST", "-"),
-                       (a.percent_of(a.events.seat_off), "SO", "-.")):
+    st, so = a.percent_of(a.replay.state_transition), a.percent_of(a.events.seat_off)
+    # labels on the outer side of their lines, so that ST and SO a few percent apart do
+    # not print over each other
+    st_first = not (math.isfinite(st) and math.isfinite(so)) or st <= so
+    for x, lab, ls, ha in ((st, "ST", "-", "right" if st_first else "left"),
+                           (so, "SO", "-.", "left" if st_first else "right")):
         if math.isfinite(x) and 0 <= x <= 100:
             ax.axvline(x, color="0.25", linewidth=0.9, linestyle=ls)
-            ax.text(x, 1.0, lab, transform=ax.get_xaxis_transform(), ha="center",
+            ax.text(x, 1.0, lab, transform=ax.get_xaxis_transform(), ha=ha,
                     va="bottom", fontsize=7)
 
 
