@@ -73,12 +73,16 @@ case "$1" in
     shift
     exec python -m stsbio optimize studies/sts3d/AC_normal.toml --out studies/sts3d/results/AC_normal_stage13 \
         --init studies/sts3d/init/AC_three_state_calm.par --seeds 1 --workers 2 --popsize 16 --sigma 0.15 --resume "$@" ;;
+--stage14)
+    shift
+    exec python -m stsbio optimize studies/sts3d/AC_normal.toml --out studies/sts3d/results/AC_normal_stage14 \
+        --init studies/sts3d/init/AC_normal_stage13_best.par --seeds 1 --workers 2 --popsize 24 --sigma 0.3 --resume "$@" ;;
 esac
-# 14. the AC_normal run: the scenario's measures as committed, from stage 13's best (it fell
-#     at 2.03 s when sigma had collapsed to 0.009) with a wider search: sigma 0.3, population 24.
-#     Stage 13 started from init/AC_three_state_calm.par (stage 7's P1/P2, stage 12's quiet
-#     P3; P2.duration 0.31 s):
+# 15. the AC_normal run: the scenario's measures as committed, restarted from stage 14's
+#     best (it stood until 2.8 s when sigma had collapsed to 0.009), sigma 0.25, population
+#     24.  Stage 13 started from init/AC_three_state_calm.par (stage 7's P1/P2, stage 12's
+#     quiet P3; P2.duration 0.31 s):
 #     python tools/make_state_inits.py three studies/sts3d/init/AC_normal_stage7_best.par \
 #         studies/sts3d/init/AC_stand_fresh_best.par studies/sts3d/init/AC_three_state_calm.par --p2-duration 0.31
 exec python -m stsbio optimize studies/sts3d/AC_normal.toml --out studies/sts3d/results/AC_normal \
-    --init studies/sts3d/init/AC_normal_stage13_best.par --seeds 1 --workers 2 --popsize 24 --sigma 0.3 --resume "$@"
+    --init studies/sts3d/init/AC_normal_stage14_best.par --seeds 1 --workers 2 --popsize 24 --sigma 0.25 --resume "$@"
