@@ -66,7 +66,11 @@ void Stepper::realize_udot() {
         for (int m = c + 1; m < nc; ++m) v -= A_[c * nc + m] * rhs_[m];
         rhs_[c] = v / A_[c * nc + c];  // rhs_ now holds λ
     }
-    for (int c = 0; c < nc; ++c) udot_ += rhs_[c] * R_[c];
+    const int nu = udot_.size();
+    for (int c = 0; c < nc; ++c) {
+        const SimTK::Vector& r = R_[c];
+        for (int i = 0; i < nu; ++i) udot_[i] += rhs_[c] * r[i];  // no temporary Vector
+    }
 }
 
 }  // namespace stsbio
