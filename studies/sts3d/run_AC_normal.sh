@@ -78,7 +78,8 @@ case "$1" in
     exec python -m stsbio optimize studies/sts3d/AC_normal.toml --out studies/sts3d/results/AC_normal_stage14 \
         --init studies/sts3d/init/AC_normal_stage13_best.par --seeds 1 --workers 2 --popsize 24 --sigma 0.3 --resume "$@" ;;
 esac
-# 15. the AC_normal run: the scenario's measures as committed, restarted from stage 14's
+# 15. the AC_normal run (snapshot at generation 249: curriculum/runs/AC_normal_stage15,
+#     init/AC_normal_stage15_best.par): the scenario's measures as committed, restarted from stage 14's
 #     best (it stood until 2.8 s when sigma had collapsed to 0.009), sigma 0.25, population
 #     24.  Stage 13 started from init/AC_three_state_calm.par (stage 7's P1/P2, stage 12's
 #     quiet P3; P2.duration 0.31 s):
