@@ -47,6 +47,22 @@ def _twin(model, state):
     return out
 
 
+def _twin_integrators(rajagopal, seed, max_tension):
+    """The same random state and muscle tensions on both builds: (states, integrators),
+    direct first."""
+    direct, simbody = rajagopal
+    rng = np.random.default_rng(seed)
+    st_a = _random_state(direct, rng)
+    states = (st_a, _twin(simbody, st_a))
+    tension = rng.uniform(0, max_tension, direct.n_muscles)
+    integs = []
+    for m, st in zip(rajagopal, states):
+        integ = Integrator(m, st, dt=H)
+        integ.muscle_tension[:] = tension
+        integs.append(integ)
+    return states, integs
+
+
 def _dependent(model):
     return sorted(model.coordinate_index[c.dependent_coordinate] for c in model.spec.constraints
                   if hasattr(c, "dependent_coordinate"))
@@ -80,16 +96,8 @@ def test_step_matches_simbody_constraints(rajagopal, seed):
 def test_trajectory_matches_and_couplers_hold(rajagopal):
     """0.2 s of free fall with constant tensions: direct and Simbody's constraints stay
     within 1e-6 rad (m) of each other, and the patellae follow their knees exactly."""
-    direct, simbody = rajagopal
-    rng = np.random.default_rng(7)
-    st_a = _random_state(direct, rng)
-    st_b = _twin(simbody, st_a)
-    tension = rng.uniform(0, 200, direct.n_muscles)
-    integs = []
-    for m, st in ((direct, st_a), (simbody, st_b)):
-        integ = Integrator(m, st, dt=H)
-        integ.muscle_tension[:] = tension
-        integs.append(integ)
+    direct = rajagopal[0]
+    (st_a, st_b), integs = _twin_integrators(rajagopal, 7, 200.0)
     for _ in range(200):
         for integ in integs:
             assert integ.step() is StepStatus.OK
@@ -104,14 +112,6 @@ def test_trajectory_matches_and_couplers_hold(rajagopal):
 def test_joint_reactions_match_simbody_constraints(rajagopal):
     """The knee's reaction load (what the knee-load measure reads) is the same whether the
     couplers' multipliers come from the Stepper or from Simbody."""
-    direct, simbody = rajagopal
-    rng = np.random.default_rng(3)
-    st_a = _random_state(direct, rng)
-    st_b = _twin(simbody, st_a)
-    tension = rng.uniform(0, 500, direct.n_muscles)
-    loads = []
-    for m, st in ((direct, st_a), (simbody, st_b)):
-        integ = Integrator(m, st, dt=H)
-        integ.muscle_tension[:] = tension
-        loads.append(integ.joint_reactions())
+    _, integs = _twin_integrators(rajagopal, 3, 500.0)
+    loads = [integ.joint_reactions() for integ in integs]
     assert np.allclose(loads[0], loads[1], rtol=1e-8, atol=1e-6)

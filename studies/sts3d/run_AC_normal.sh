@@ -32,51 +32,25 @@
 #    from stage 7's best (init/AC_normal_stage7_best.par); stopped at generation 108 (the
 #    energy fell by 2 %, sigma 0.1 -> 0.02).
 set -e
+# stage OUT INIT ARGS...: AC_normal.toml from init/INIT into results/OUT, resumable
+stage() {
+    out=$1 init=$2
+    shift 2
+    exec python -m stsbio optimize studies/sts3d/AC_normal.toml --out "studies/sts3d/results/$out" \
+        --init "studies/sts3d/init/$init" --seeds 1 --workers 2 --resume "$@"
+}
 case "$1" in
---stage2)
-    shift
-    exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
-        --init studies/sts3d/init/AC_from_late.par --out studies/sts3d/results/AC_normal_stage1 \
-        --seeds 1 --workers 2 --popsize 16 --max-generations 135 --resume "$@" ;;
---stage3)
-    shift
-    exec sh studies/sts3d/curriculum/run_AC_stand.sh "$@" ;;
---stage5)
-    shift
-    exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
-        --init studies/sts3d/init/AC_normal_stage4a_best.par --out studies/sts3d/results/AC_normal_stage5 \
-        --seeds 1 --workers 2 --popsize 16 --sigma 0.25 --max-generations 112 --resume "$@" ;;
---stage6)
-    shift
-    exec sh studies/sts3d/curriculum/run_AC_stand_quiet.sh "$@" ;;
---stage4)
-    shift
-    exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
-        --init studies/sts3d/init/AC_three_state.par --out studies/sts3d/results/AC_normal_stage4a \
-        --seeds 1 --workers 2 --popsize 16 --sigma 0.5 --max-generations 143 --resume "$@" ;;
---stage7)
-    shift
-    exec python -m stsbio optimize studies/sts3d/AC_normal.toml \
-        --init studies/sts3d/init/AC_three_state_quiet.par --out studies/sts3d/results/AC_normal_stage7 \
-        --seeds 1 --workers 2 --popsize 16 --sigma 0.2 --resume "$@" ;;
---stage10)
-    shift
-    exec python -m stsbio optimize studies/sts3d/AC_normal.toml --out studies/sts3d/results/AC_normal_stage10 \
-        --init studies/sts3d/init/AC_normal_stage7_best.par --seeds 1 --workers 2 --popsize 16 --sigma 0.15 --resume "$@" ;;
---stage11)
-    shift
-    exec sh studies/sts3d/curriculum/run_AC_stand_calm.sh "$@" ;;
---stage12)
-    shift
-    exec sh studies/sts3d/curriculum/run_AC_stand_fresh.sh "$@" ;;
---stage13)
-    shift
-    exec python -m stsbio optimize studies/sts3d/AC_normal.toml --out studies/sts3d/results/AC_normal_stage13 \
-        --init studies/sts3d/init/AC_three_state_calm.par --seeds 1 --workers 2 --popsize 16 --sigma 0.15 --resume "$@" ;;
---stage14)
-    shift
-    exec python -m stsbio optimize studies/sts3d/AC_normal.toml --out studies/sts3d/results/AC_normal_stage14 \
-        --init studies/sts3d/init/AC_normal_stage13_best.par --seeds 1 --workers 2 --popsize 24 --sigma 0.3 --resume "$@" ;;
+--stage2)  shift; stage AC_normal_stage1 AC_from_late.par --popsize 16 --max-generations 135 "$@" ;;
+--stage3)  shift; exec sh studies/sts3d/curriculum/run_AC_stand.sh "$@" ;;
+--stage4)  shift; stage AC_normal_stage4a AC_three_state.par --popsize 16 --sigma 0.5 --max-generations 143 "$@" ;;
+--stage5)  shift; stage AC_normal_stage5 AC_normal_stage4a_best.par --popsize 16 --sigma 0.25 --max-generations 112 "$@" ;;
+--stage6)  shift; exec sh studies/sts3d/curriculum/run_AC_stand_quiet.sh "$@" ;;
+--stage7)  shift; stage AC_normal_stage7 AC_three_state_quiet.par --popsize 16 --sigma 0.2 "$@" ;;
+--stage10) shift; stage AC_normal_stage10 AC_normal_stage7_best.par --popsize 16 --sigma 0.15 "$@" ;;
+--stage11) shift; exec sh studies/sts3d/curriculum/run_AC_stand_calm.sh "$@" ;;
+--stage12) shift; exec sh studies/sts3d/curriculum/run_AC_stand_fresh.sh "$@" ;;
+--stage13) shift; stage AC_normal_stage13 AC_three_state_calm.par --popsize 16 --sigma 0.15 "$@" ;;
+--stage14) shift; stage AC_normal_stage14 AC_normal_stage13_best.par --popsize 24 --sigma 0.3 "$@" ;;
 esac
 # 15. the AC_normal run (snapshot at generation 249: curriculum/runs/AC_normal_stage15,
 #     init/AC_normal_stage15_best.par): the scenario's measures as committed, restarted from stage 14's
@@ -85,5 +59,4 @@ esac
 #     quiet P3; P2.duration 0.31 s):
 #     python tools/make_state_inits.py three studies/sts3d/init/AC_normal_stage7_best.par \
 #         studies/sts3d/init/AC_stand_fresh_best.par studies/sts3d/init/AC_three_state_calm.par --p2-duration 0.31
-exec python -m stsbio optimize studies/sts3d/AC_normal.toml --out studies/sts3d/results/AC_normal \
-    --init studies/sts3d/init/AC_normal_stage14_best.par --seeds 1 --workers 2 --popsize 24 --sigma 0.25 --resume "$@"
+stage AC_normal AC_normal_stage14_best.par --popsize 24 --sigma 0.25 "$@"
