@@ -126,7 +126,7 @@ def test_figures_and_outputs_written(planar_report):
     mot = read_storage(out / "opensim" / f"{key}.mot")
     assert "knee_angle_r" in mot.columns and mot.attrs.get("in_degrees", True)
     acc = pd.read_csv(out / "acceptance.csv", keep_default_na=False)
-    assert {"stands", "no fall", "peak vertical GRF", "metabolic energy"} <= set(acc["check"])
+    assert {"stands", "stands upright", "no fall", "peak vertical GRF", "metabolic energy"} <= set(acc["check"])
     assert set(acc["result"]) <= {"pass", "FAIL", "n/a"}
 
 

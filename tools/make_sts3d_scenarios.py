@@ -26,8 +26,8 @@ ARM_DOFS = ("arm_flex", "arm_add", "arm_rot", "elbow_flex")
 #: the report accepts +-15 deg; the measure's window is narrower to leave a margin
 AC_ARM_HALF_RANGE_DEG = 10.0
 #: per deg^2 outside the range (time-averaged): the AC arms drifted 26 deg at 0.01 and
-#: their elbows 29 deg at 0.1 (curriculum stage 7)
-AC_ARM_WEIGHT = 1.0
+#: their elbows 29 deg at 0.1 (curriculum stage 7); at 1.0 an elbow still moved 16 deg (stage 15)
+AC_ARM_WEIGHT = 2.0
 #: per-strategy controller settings over base.toml's.  AC: three states (lean, rise, stand),
 #: warm-started from the curriculum (curriculum/runs/README.md): stage 7's lean and rise
 #: states with stage 12's quiet stand state (tools/make_state_inits.py three).

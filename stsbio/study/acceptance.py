@@ -21,6 +21,8 @@ ENERGY_RANGE = (500.0, 2000.0)  # J per rise
 SHOULDER_FLEX_MIN = 10.0     # deg of arm_flex gained during the rise (AS)
 CROSSED_HALF_RANGE = 15.0    # deg around the seated arm angles (AC)
 KNEE_UNLOAD = 0.20           # at least 20 % less peak knee load when unloaded
+UPRIGHT_MAX = 30.0           # deg, the trunk's sagittal lean from upright at the end
+TRUNK_CHAIN = ("pelvis_tilt", "lumbar_extension", "thorax_extension")
 
 
 @dataclass(frozen=True)
@@ -90,6 +92,12 @@ def solution_checks(a) -> list:
                      f"{sim['fall_height']} m, no blow-up)", bool(ran),
                      f"{ev.status}, ended at {ev.end_time:.3f} s"
                      + (f": {ev.message}" if ev.message else "")))
+    chain = [c for c in TRUNK_CHAIN if c in model.coordinate_names]
+    if "lumbar_extension" in chain and ran:
+        lean = float(np.degrees(sum(rec.coordinate(c)[-1] for c in chain)))
+        out.append(Check("stands upright", f"trunk within {UPRIGHT_MAX:g} deg of upright at "
+                         f"the end ({' + '.join(chain)})", bool(abs(lean) <= UPRIGHT_MAX),
+                         f"{lean:+.0f} deg"))
     clear = _butt_clearance(model, rec)
     out.append(Check("stays on the chair", "butt sphere centre never below the seat's top",
                      bool(clear >= 0.0), "never over the seat" if math.isinf(clear)

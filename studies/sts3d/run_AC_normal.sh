@@ -51,12 +51,17 @@ case "$1" in
 --stage12) shift; exec sh studies/sts3d/curriculum/run_AC_stand_fresh.sh "$@" ;;
 --stage13) shift; stage AC_normal_stage13 AC_three_state_calm.par --popsize 16 --sigma 0.15 "$@" ;;
 --stage14) shift; stage AC_normal_stage14 AC_normal_stage13_best.par --popsize 24 --sigma 0.3 "$@" ;;
+--stage15) shift; stage AC_normal_stage15 AC_normal_stage14_best.par --popsize 24 --sigma 0.25 "$@" ;;  # measures: curriculum/runs/AC_normal_stage15/scenario.toml
 esac
-# 15. the AC_normal run (snapshot at generation 249: curriculum/runs/AC_normal_stage15,
+# 15. (--stage15; stopped at generation 302, sigma 0.0045; best at 275: curriculum/runs/AC_normal_stage15,
 #     init/AC_normal_stage15_best.par): the scenario's measures as committed, restarted from stage 14's
 #     best (it stood until 2.8 s when sigma had collapsed to 0.009), sigma 0.25, population
 #     24.  Stage 13 started from init/AC_three_state_calm.par (stage 7's P1/P2, stage 12's
 #     quiet P3; P2.duration 0.31 s):
 #     python tools/make_state_inits.py three studies/sts3d/init/AC_normal_stage7_best.par \
 #         studies/sts3d/init/AC_stand_fresh_best.par studies/sts3d/init/AC_three_state_calm.par --p2-duration 0.31
-stage AC_normal AC_normal_stage14_best.par --popsize 24 --sigma 0.25 "$@"
+# 16. the AC_normal run: stage 15 stood hunched (lumbar flexed 65-77 deg) with a 1.87 BW
+#     seat-off peak; base.toml gained the trunk_upright measure (lumbar -20..10 deg from
+#     2 s), GRF_peak weight 30 -> 60 and the AC arm ranges weight 1 -> 2.  Restarted from
+#     stage 15's best (generation 275) with sigma 0.3.
+stage AC_normal AC_normal_stage15_best.par --popsize 24 --sigma 0.3 "$@"
