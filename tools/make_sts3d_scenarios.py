@@ -31,7 +31,12 @@ AC_ARM_WEIGHT = 2.0
 #: per-strategy controller settings over base.toml's.  AC: three states (lean, rise, stand),
 #: warm-started from the curriculum (curriculum/runs/README.md): stage 7's lean and rise
 #: states with stage 12's quiet stand state (tools/make_state_inits.py three).
-CONTROLLER = {"AC": {"states": ["P1", "P2", "P3"], "init": "init/AC_three_state_calm.par"}}
+#: AS, AP, TP start from the AC rise (stage 15's best): with it AS stands until 2.5 s with
+#: the shoulders flexing 12 deg, TP until 2.3 s, AP until 1.6 s (the stage 7 controller fell at
+#: 1.9-2.2 s in all three).
+CONTROLLER = {"AC": {"states": ["P1", "P2", "P3"], "init": "init/AC_three_state_calm.par"},
+              **{s: {"states": ["P1", "P2", "P3"], "init": "init/AC_normal_stage15_best.par"}
+                 for s in ("AS", "AP", "TP")}}
 KNEE_LOAD = {"type": "JointLoad", "name": "knee_load", "joints": ["knee_r", "knee_l"],
              "max_bw": 3.0, "squared_penalty": 1.0, "weight": 10.0}
 

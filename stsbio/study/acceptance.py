@@ -21,7 +21,7 @@ ENERGY_RANGE = (500.0, 2000.0)  # J per rise
 SHOULDER_FLEX_MIN = 10.0     # deg of arm_flex gained during the rise (AS)
 CROSSED_HALF_RANGE = 15.0    # deg around the seated arm angles (AC)
 KNEE_UNLOAD = 0.20           # at least 20 % less peak knee load when unloaded
-UPRIGHT_MAX = 30.0           # deg, the trunk's sagittal lean from upright at the end
+UPRIGHT_MAX = 30.0           # deg from upright at the end (OpenCap STS1 stands at about -15)
 TRUNK_CHAIN = ("pelvis_tilt", "lumbar_extension", "thorax_extension")
 
 
