@@ -82,6 +82,23 @@ def test_dof_range_in_degrees_and_time_window(model):
         DofRange(dof="elbow").value(make_rec(model, t, q))
 
 
+def test_dof_range_of_a_sum_of_dofs(model):
+    """The trunk's global lean: pelvis tilt plus lumbar extension."""
+    t = np.linspace(0, 2, 201)
+    q = np.zeros((t.size, model.n_coordinates))
+    q[:, model.coordinate("pelvis_tilt")] = np.radians(-25.0)
+    q[:, model.coordinate("lumbar_extension")] = np.radians(-15.0)   # sum -40: 20 below -20
+    m = DofRange(dofs=["pelvis_tilt", "lumbar_extension"], min_deg=-20, max_deg=10)
+    assert m.name == "pelvis_tilt+lumbar_extension_range"
+    assert m.value(make_rec(model, t, q)) == pytest.approx(400.0)
+    alone = DofRange(dof="lumbar_extension", min_deg=-20, max_deg=10)
+    assert alone.value(make_rec(model, t, q)) == 0.0
+    with pytest.raises(ValueError, match="not both"):
+        DofRange(dof="pelvis_tilt", dofs=["lumbar_extension"])
+    with pytest.raises(ValueError, match="translations"):
+        DofRange(dofs=["pelvis_tilt", "pelvis_ty"]).value(make_rec(model, t, q))
+
+
 def test_threshold_zeroes_small_values():
     m = DofRange(dof="x", weight=2.0, threshold=0.5)
     assert m.score(0.4) == 0.0 and m.score(0.6) == pytest.approx(1.2)

@@ -62,9 +62,12 @@ class Survival(Measure):
 @dataclass
 class DofRange(Measure):
     """A coordinate kept within [min_deg, max_deg] (degrees; translations in m): the
-    time-average of SCONE's range penalty on E in degrees."""
+    time-average of SCONE's range penalty on E in degrees.  With ``dofs`` instead of
+    ``dof``, the range holds for the sum of those rotational coordinates: a body's global
+    sagittal orientation, e.g. the trunk's ``["pelvis_tilt", "lumbar_extension"]``."""
 
     dof: str = ""
+    dofs: tuple = ()
     min_deg: float = -math.inf
     max_deg: float = math.inf
     abs_penalty: float = 0.0
@@ -73,19 +76,29 @@ class DofRange(Measure):
     kind = "DofRange"
 
     def __post_init__(self):
+        self.dofs = tuple(self.dofs)
         if not self.name:
-            self.name = f"{self.dof}_range"
+            self.name = f"{self.dof or '+'.join(self.dofs)}_range"
         super().__post_init__()
-        if not self.dof:
-            raise ValueError("DofRange needs a dof")
+        if bool(self.dof) == bool(self.dofs):
+            raise ValueError(f"DofRange {self.name!r} needs a dof or a list of dofs (not both)")
 
     def value(self, rec) -> float:
-        if self.dof not in rec.model.coordinate_names:
-            raise ValueError(f"measure {self.name!r}: model has no coordinate {self.dof!r}")
-        x = rec.coordinate(self.dof)
-        i = list(rec.model.coordinate_names).index(self.dof)
-        if rec.model.motion_types[i] != "translational":
-            x = np.degrees(x)
+        names = list(rec.model.coordinate_names)
+        for d in self.dofs or (self.dof,):
+            if d not in names:
+                raise ValueError(f"measure {self.name!r}: model has no coordinate {d!r}")
+        if self.dofs:
+            moving = [d for d in self.dofs if rec.model.motion_types[names.index(d)]
+                      == "translational"]
+            if moving:
+                raise ValueError(f"measure {self.name!r}: {moving} are translations; a "
+                                 "sum of dofs must be rotational")
+            x = np.degrees(sum(rec.coordinate(d) for d in self.dofs))
+        else:
+            x = rec.coordinate(self.dof)
+            if rec.model.motion_types[names.index(self.dof)] != "translational":
+                x = np.degrees(x)
         w = self._window(rec)
         pen = RangePenalty(self.min_deg, self.max_deg, self.abs_penalty, self.squared_penalty)
         return time_average(rec.t[w], pen(x[w]))
