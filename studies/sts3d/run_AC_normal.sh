@@ -51,6 +51,7 @@ case "$1" in
 --stage12) shift; exec sh studies/sts3d/curriculum/run_AC_stand_fresh.sh "$@" ;;
 --stage13) shift; stage AC_normal_stage13 AC_three_state_calm.par --popsize 16 --sigma 0.15 "$@" ;;
 --stage14) shift; stage AC_normal_stage14 AC_normal_stage13_best.par --popsize 24 --sigma 0.3 "$@" ;;
+--stage17) shift; stage AC_normal_stage17 AC_normal_stage16_best.par --popsize 24 --sigma 0.2 "$@" ;;  # measures: curriculum/runs/AC_normal_stage17/scenario.toml
 --stage16) shift; stage AC_normal_stage16 AC_normal_stage15_best.par --popsize 24 --sigma 0.3 "$@" ;;  # measures: curriculum/runs/AC_normal_stage16/scenario.toml
 --stage15) shift; stage AC_normal_stage15 AC_normal_stage14_best.par --popsize 24 --sigma 0.25 "$@" ;;  # measures: curriculum/runs/AC_normal_stage15/scenario.toml
 esac
@@ -64,6 +65,9 @@ esac
 # 16. (--stage16; stopped at generation 173, sigma 0.06): base.toml gained trunk_upright on
 #     the lumbar joint (-20..10 deg from 2 s), GRF_peak weight 30 -> 60, the AC arm ranges
 #     weight 1 -> 2; from stage 15's best (generation 275) with sigma 0.3.
-# 17. the AC_normal run: trunk_upright now on the trunk's global lean (pelvis tilt + lumbar
-#     + thorax; stage 16 tilted the pelvis back instead), from stage 16's best, sigma 0.2.
-stage AC_normal AC_normal_stage16_best.par --popsize 24 --sigma 0.2 "$@"
+# 17. (--stage17; stopped at generation 187, sigma 0.022): trunk_upright on the trunk's
+#     global lean (pelvis tilt + lumbar + thorax; stage 16 tilted the pelvis back instead),
+#     weight 0.02, from stage 16's best, sigma 0.2.
+# 18. the AC_normal run: trunk_upright weight 0.02 -> 0.1, from stage 17's best, sigma 0.25,
+#     population 32.
+stage AC_normal AC_normal_stage17_best.par --popsize 32 --sigma 0.25 "$@"
