@@ -51,6 +51,7 @@ case "$1" in
 --stage12) shift; exec sh studies/sts3d/curriculum/run_AC_stand_fresh.sh "$@" ;;
 --stage13) shift; stage AC_normal_stage13 AC_three_state_calm.par --popsize 16 --sigma 0.15 "$@" ;;
 --stage14) shift; stage AC_normal_stage14 AC_normal_stage13_best.par --popsize 24 --sigma 0.3 "$@" ;;
+--stage18) shift; stage AC_normal_stage18 AC_normal_stage17_best.par --popsize 32 --sigma 0.25 "$@" ;;  # measures: curriculum/runs/AC_normal_stage18/scenario.toml
 --stage17) shift; stage AC_normal_stage17 AC_normal_stage16_best.par --popsize 24 --sigma 0.2 "$@" ;;  # measures: curriculum/runs/AC_normal_stage17/scenario.toml
 --stage16) shift; stage AC_normal_stage16 AC_normal_stage15_best.par --popsize 24 --sigma 0.3 "$@" ;;  # measures: curriculum/runs/AC_normal_stage16/scenario.toml
 --stage15) shift; stage AC_normal_stage15 AC_normal_stage14_best.par --popsize 24 --sigma 0.25 "$@" ;;  # measures: curriculum/runs/AC_normal_stage15/scenario.toml
@@ -68,6 +69,8 @@ esac
 # 17. (--stage17; stopped at generation 187, sigma 0.022): trunk_upright on the trunk's
 #     global lean (pelvis tilt + lumbar + thorax; stage 16 tilted the pelvis back instead),
 #     weight 0.02, from stage 16's best, sigma 0.2.
-# 18. the AC_normal run: trunk_upright weight 0.02 -> 0.1, from stage 17's best, sigma 0.25,
-#     population 32.
-stage AC_normal AC_normal_stage17_best.par --popsize 32 --sigma 0.25 "$@"
+# 18. (--stage18; stopped at generation 207, sigma 0.022): trunk_upright weight 0.02 -> 0.1,
+#     from stage 17's best, sigma 0.25, population 32.
+# 19. the AC_normal run: GRF_peak weight 60 -> 200 (the seat-off peak stayed at 1.84-1.89 BW
+#     through stages 15-18), from stage 18's best, sigma 0.25, population 32.
+stage AC_normal AC_normal_stage18_best.par --popsize 32 --sigma 0.25 "$@"
