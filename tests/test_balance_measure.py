@@ -94,3 +94,16 @@ def test_still_seated_counts_from_latest_seat_off(model):
     assert tt[0] == pytest.approx(1.0) and tt[-1] == pytest.approx(2.0)
     off_early = rec_of(model, t, q, seat_force(t, t < 0.5))       # left at 0.5 s: from 0.5
     assert late.outside(off_early)[0][0] == pytest.approx(0.5)
+
+
+def test_seat_off_time_counts_lateness(model):
+    from stsbio.measures import SeatOffTime
+    t = np.arange(0, 2.0001, 0.001)
+    q = np.zeros((t.size, model.n_coordinates))
+    late = rec_of(model, t, q, seat_force(t, t < 1.25))
+    assert SeatOffTime(latest=0.9).value(late) == pytest.approx(0.35, abs=2e-3)
+    assert SeatOffTime(latest=1.5).value(late) == 0.0
+    seated = rec_of(model, t, q, seat_force(t, t >= 0))         # never leaves: all of it
+    assert SeatOffTime(latest=0.9).value(seated) == pytest.approx(1.1)
+    m = make_measure({"type": "SeatOffTime", "latest": 0.9, "weight": 100.0})
+    assert m.score(m.value(late)) == pytest.approx(35.0, abs=0.2)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Mapping
 
-from .balance import BalanceOverFeet
+from .balance import BalanceOverFeet, SeatOffTime
 from .base import Measure, RangePenalty, time_average
 from .effort import CubedMuscleActivation, MotorTorque
 from .loads import GroundReactionForce, JointLoad
@@ -19,13 +19,14 @@ from .wang2012 import Wang2012, muscle_mass, wang2012_rates
 
 __all__ = ["Measure", "RangePenalty", "MeasureInput", "PelvisHeight", "Survival", "DofRange",
            "CubedMuscleActivation", "MotorTorque", "Wang2012", "JointLoad",
-           "GroundReactionForce", "BalanceOverFeet", "MEASURE_TYPES", "make_measure", "wang2012_rates",
+           "GroundReactionForce", "BalanceOverFeet", "SeatOffTime", "MEASURE_TYPES", "make_measure",
+           "wang2012_rates",
            "muscle_mass", "time_average", "GRAVITY"]
 
 #: scenario ``type`` -> class
 MEASURE_TYPES: Mapping[str, type] = {c.kind: c for c in (
     PelvisHeight, Survival, DofRange, CubedMuscleActivation, MotorTorque, Wang2012,
-    JointLoad, GroundReactionForce, BalanceOverFeet)}
+    JointLoad, GroundReactionForce, BalanceOverFeet, SeatOffTime)}
 
 
 def make_measure(settings: Mapping) -> Measure:

@@ -1,4 +1,4 @@
-"""Balance measure: the mass centre over the feet once the seat is left.
+"""Balance measures: the mass centre over the feet once the seat is left; leave it in time.
 
 A rise only ends standing when the mass centre is over the base of support by seat-off:
 the planar and first 3-D optimizations found rises that leave the seat with the mass centre
@@ -28,7 +28,7 @@ from ..simulation.trajectory import sample_rows
 from .base import Measure, time_average
 from .record import KINEMATICS_INTERVAL
 
-__all__ = ["BalanceOverFeet", "seat_off_time", "foot_spheres"]
+__all__ = ["BalanceOverFeet", "SeatOffTime", "seat_off_time", "foot_spheres"]
 
 
 def seat_off_time(rec, threshold_bw: float = 0.01, hold: float = 0.05) -> float:
@@ -118,3 +118,23 @@ class BalanceOverFeet(Measure):
     def value(self, rec) -> float:
         t, d = self.outside(rec)
         return time_average(t, d)
+
+
+@dataclass
+class SeatOffTime(Measure):
+    """How late (s) the model leaves the seat after ``latest`` s: ``max(0, seat-off −
+    latest)``; a run that never leaves the seat (or ended seated) counts its whole
+    remaining time, ``duration − latest``.  A shaping term, not the thesis's: a late
+    seat-off leaves too little time to be up by the height measure's 1.5 s except by an
+    explosive push (curriculum stages 15–19: seat-off at 1.18 s, 1.8–1.9 BW peaks)."""
+
+    latest: float = 1.0
+    seat_off_bw: float = 0.01
+
+    kind = "SeatOffTime"
+
+    def value(self, rec) -> float:
+        off = seat_off_time(rec, self.seat_off_bw)
+        if not np.isfinite(off):
+            off = max(rec.duration, rec.end_time)
+        return max(0.0, off - self.latest)

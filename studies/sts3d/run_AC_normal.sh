@@ -51,6 +51,7 @@ case "$1" in
 --stage12) shift; exec sh studies/sts3d/curriculum/run_AC_stand_fresh.sh "$@" ;;
 --stage13) shift; stage AC_normal_stage13 AC_three_state_calm.par --popsize 16 --sigma 0.15 "$@" ;;
 --stage14) shift; stage AC_normal_stage14 AC_normal_stage13_best.par --popsize 24 --sigma 0.3 "$@" ;;
+--stage19) shift; stage AC_normal_stage19 AC_normal_stage18_best.par --popsize 32 --sigma 0.25 "$@" ;;  # measures: curriculum/runs/AC_normal_stage19/scenario.toml
 --stage18) shift; stage AC_normal_stage18 AC_normal_stage17_best.par --popsize 32 --sigma 0.25 "$@" ;;  # measures: curriculum/runs/AC_normal_stage18/scenario.toml
 --stage17) shift; stage AC_normal_stage17 AC_normal_stage16_best.par --popsize 24 --sigma 0.2 "$@" ;;  # measures: curriculum/runs/AC_normal_stage17/scenario.toml
 --stage16) shift; stage AC_normal_stage16 AC_normal_stage15_best.par --popsize 24 --sigma 0.3 "$@" ;;  # measures: curriculum/runs/AC_normal_stage16/scenario.toml
@@ -71,6 +72,8 @@ esac
 #     weight 0.02, from stage 16's best, sigma 0.2.
 # 18. (--stage18; stopped at generation 207, sigma 0.022): trunk_upright weight 0.02 -> 0.1,
 #     from stage 17's best, sigma 0.25, population 32.
-# 19. the AC_normal run: GRF_peak weight 60 -> 200 (the seat-off peak stayed at 1.84-1.89 BW
-#     through stages 15-18), from stage 18's best, sigma 0.25, population 32.
-stage AC_normal AC_normal_stage18_best.par --popsize 32 --sigma 0.25 "$@"
+# 19. (--stage19; stopped at generation 145, sigma 0.039): GRF_peak weight 60 -> 200, from
+#     stage 18's best, sigma 0.25, population 32.
+# 20. the AC_normal run: SeatOffTime (seat-off by 0.9 s, weight 100), from stage 19's best,
+#     sigma 0.25, population 32.
+stage AC_normal AC_normal_stage19_best.par --popsize 32 --sigma 0.25 "$@"
