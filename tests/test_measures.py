@@ -99,6 +99,25 @@ def test_dof_range_of_a_sum_of_dofs(model):
         DofRange(dofs=["pelvis_tilt", "pelvis_ty"]).value(make_rec(model, t, q))
 
 
+def test_contact_force_leaves_out_excluded_geometries(model):
+    from stsbio.measures import ContactForce
+    t = np.linspace(0, 1, 101)
+    bw = make_rec(model, t).body_weight
+    leg = np.zeros((t.size, 3))
+    leg[t >= 0.5, 1] = 0.2 * bw                    # forearm on the thigh half of the time
+    chest = np.full((t.size, 3), 0.3 * bw)         # resting on the chest all the time
+    detail = {"arm_body_r.forearm_r.thigh_r": leg, "arm_body_r.forearm_r.torso": chest}
+    rec = make_rec(model, t, contact_detail=detail)
+    m = ContactForce(pairs=["arm_body_r"], exclude=["torso"], aggregate="max")
+    assert m.value(rec) == pytest.approx(0.2)
+    mean = ContactForce(pairs=["arm_body_r"], exclude=["torso"], max_bw=0.1)
+    assert mean.value(rec) == pytest.approx(0.05, rel=0.03)
+    every = ContactForce(pairs=["arm_body_r"], aggregate="max")
+    assert every.value(rec) > 0.5
+    with pytest.raises(ValueError, match="no contact"):
+        ContactForce(pairs=["armrest_r"]).value(rec)
+
+
 def test_threshold_zeroes_small_values():
     m = DofRange(dof="x", weight=2.0, threshold=0.5)
     assert m.score(0.4) == 0.0 and m.score(0.6) == pytest.approx(1.2)

@@ -167,3 +167,21 @@ def test_optimize_wiring_warm_starts_and_documents(tmp_path):
     t3 = pd.read_csv(tmp_path / "rep" / "table3.csv")
     # 0.2 s runs do not stand: they are replayed and said to be no solution
     assert all(v.startswith("replayed, not a solution (fails: stands") for v in t3["solution"])
+
+
+def test_motion_frames_are_in_time_order():
+    from types import SimpleNamespace as NS
+    from stsbio.study.figures import _frame_times
+    rec = NS(t=np.array([0.0, 3.0]))
+
+    def frames(st):
+        a = NS(replay=NS(evaluation=NS(record=rec), state_transition=st),
+               events=NS(start=0.3, duration=1.2))
+        return _frame_times(a)
+    late = frames(1.17)                        # after 50 % of the rise (0.9 s)
+    assert [x[0] for x in late] == ["1: initial", "2: 50 % motion", "3: state transition",
+                                    "4: final"]
+    assert [x[1] for x in late] == pytest.approx([0.0, 0.9, 1.17, 3.0])
+    assert [x[0] for x in frames(0.5)][1] == "2: state transition"
+    missing = frames(None)
+    assert missing[1][0] == "2: state transition" and np.isnan(missing[1][1])

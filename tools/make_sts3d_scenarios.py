@@ -37,6 +37,10 @@ AC_ARM_WEIGHT = 2.0
 CONTROLLER = {"AC": {"states": ["P1", "P2", "P3"], "init": "init/AC_three_state_calm.par"},
               **{s: {"states": ["P1", "P2", "P3"], "init": "init/AC_normal_stage15_best.par"}
                  for s in ("AS", "AP", "TP")}}
+#: AC's crossed forearms must not lean on the thighs: stage 19's best pushed 0.6 BW with
+#: its left forearm at seat-off (counted as push-off by the report).  Weight per BW, averaged.
+AC_NO_PUSH = {"type": "ContactForce", "name": "arms_on_legs", "pairs": ["arm_body_r", "arm_body_l"],
+              "exclude": ["torso"], "max_bw": 0.0, "weight": 300.0}
 KNEE_LOAD = {"type": "JointLoad", "name": "knee_load", "joints": ["knee_r", "knee_l"],
              "max_bw": 3.0, "squared_penalty": 1.0, "weight": 10.0}
 
@@ -53,6 +57,7 @@ def scenario(base, strategy: str, condition: str):
                 measures.append({"type": "DofRange", "dof": c, "weight": AC_ARM_WEIGHT,
                                  "min_deg": round(a - AC_ARM_HALF_RANGE_DEG, 1),
                                  "max_deg": round(a + AC_ARM_HALF_RANGE_DEG, 1)})
+        measures.append(dict(AC_NO_PUSH))
     if condition == "unloaded":
         measures.append(dict(KNEE_LOAD))
     controller = dict(CONTROLLER.get(strategy, {}))

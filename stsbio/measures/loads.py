@@ -1,4 +1,4 @@
-"""Load measures: knee joint load (thesis 3.6) and the ground reaction force limit.
+"""Load measures: knee joint load (thesis 3.6), ground reaction and contact force limits.
 
 Both are in body weights.  :class:`JointLoad` reads the reaction loads the simulation
 sampled (:attr:`MeasureInput.joint_load`: the load of all applied forces, muscles included,
@@ -15,7 +15,7 @@ import numpy as np
 
 from .base import AGGREGATES, Measure, RangePenalty, aggregate
 
-__all__ = ["JointLoad", "GroundReactionForce"]
+__all__ = ["JointLoad", "GroundReactionForce", "ContactForce"]
 
 
 @dataclass
@@ -88,6 +88,49 @@ class GroundReactionForce(Measure):
         pen = RangePenalty(min=self.min_bw, max=self.max_bw, abs_penalty=self.abs_penalty,
                            squared_penalty=self.squared_penalty)
         return aggregate(rec.t[w], pen(self.grf_bw(rec)[w]), self.aggregate)
+
+
+@dataclass
+class ContactForce(Measure):
+    """The magnitude (BW) of the summed force of some contact pairs kept below ``max_bw``:
+    the time-average (or ``aggregate = "max"``, the largest) range penalty.  ``pairs``: the
+    contact forces' names (``arm_body_r``); ``exclude``: geometries whose contacts do not
+    count (``torso``: crossed arms resting on the chest).  For AC, whose crossed forearms
+    must not lean on the thighs."""
+
+    pairs: tuple = ()
+    exclude: tuple = ()
+    max_bw: float = 0.0
+    abs_penalty: float = 1.0
+    squared_penalty: float = 0.0
+    aggregate: str = "mean"
+
+    kind = "ContactForce"
+
+    def __post_init__(self):
+        self.pairs, self.exclude = tuple(self.pairs), tuple(self.exclude)
+        super().__post_init__()
+        _check_aggregate(self)
+        if not self.pairs:
+            raise ValueError(f"measure {self.name!r}: ContactForce needs pairs")
+
+    def force_bw(self, rec) -> np.ndarray:
+        known = {n.split(".", 1)[0] for n in rec.contact_detail}
+        missing = [p for p in self.pairs if p not in known]
+        if missing:
+            raise ValueError(f"measure {self.name!r}: the model has no contact {missing}")
+        f = np.zeros((rec.t.size, 3))
+        for name, v in rec.contact_detail.items():
+            parts = name.split(".")
+            if parts[0] in self.pairs and not set(parts[1:]) & set(self.exclude):
+                f += v
+        return np.linalg.norm(f, axis=1) / rec.body_weight
+
+    def value(self, rec) -> float:
+        w = self._window(rec)
+        pen = RangePenalty(max=self.max_bw, abs_penalty=self.abs_penalty,
+                           squared_penalty=self.squared_penalty)
+        return aggregate(rec.t[w], pen(self.force_bw(rec)[w]), self.aggregate)
 
 
 def _check_aggregate(m: Measure) -> None:

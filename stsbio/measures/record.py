@@ -9,6 +9,7 @@ measure then works on whole arrays; nothing runs per step in Python).  Sampled c
 * ``motor_torque`` (k, n_motors) of the model's CoordinateActuators (control × optimal
   force); ``grf`` (k, 3): the sum of the foot–floor contact forces (``ground_*`` pairs);
   ``contact`` {pair name: (k, 3)} of every pair (``seat``, ``armrest_r``, ...);
+  ``contact_detail`` {"pair.geometry_a.geometry_b": (k, 3)} of every geometry pair;
 * ``com`` (k, 3) and ``pelvis_height`` (k,) (the pelvis mass centre's height), computed on
   demand;
 * ``joint_load`` {joint: (j, 6)} and ``joint_load_t`` (j,): reaction loads sampled during
@@ -51,6 +52,7 @@ class MeasureInput:
     status: str
     joint_load: dict = field(default_factory=dict)
     joint_load_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    contact_detail: dict = field(default_factory=dict)
 
     # ------------------------------------------------------------------ building
     @classmethod
@@ -60,10 +62,10 @@ class MeasureInput:
         mus = list(model.muscle_names)
         acts = list(getattr(model, "actuator_names", ()))
         optimal = _actuator_optimal_force(model)
-        contact = {}
+        contact, detail = {}, {}
         for name in getattr(model, "contact_names", ()):
             pair = name.split(".", 1)[0]
-            f = tr.get([f"{name}.force_{x}" for x in "xyz"])
+            f = detail[name] = tr.get([f"{name}.force_{x}" for x in "xyz"])
             contact[pair] = contact[pair] + f if pair in contact else f
         return cls(
             model=model, t=tr.time.copy(), q=tr.get(model.coordinate_names),
@@ -76,7 +78,8 @@ class MeasureInput:
                           if acts else np.zeros((len(tr), 0))),
             contact=contact, duration=float(duration), status=str(result.status),
             joint_load=dict(joint_load or {}),
-            joint_load_t=np.asarray(joint_load_t if joint_load_t is not None else []))
+            joint_load_t=np.asarray(joint_load_t if joint_load_t is not None else []),
+            contact_detail=detail)
 
     # ------------------------------------------------------------------ derived
     @property

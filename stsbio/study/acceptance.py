@@ -147,6 +147,11 @@ def solution_checks(a) -> list:
                          " deg of the seated ones", bool(max(dev) <= CROSSED_HALF_RANGE)
                          if dev else None, f"largest change {max(dev):.0f} deg" if dev
                          else "model has no arms"))
+        r, l = m["peak_push_off_r_bw"], m["peak_push_off_l_bw"]
+        if math.isfinite(r) and math.isfinite(l):
+            out.append(Check("does not push off", f"peak push-off (arms on the legs or chair) "
+                             f"< {PUSH_OFF_MIN} BW per arm", bool(max(r, l) < PUSH_OFF_MIN),
+                             f"right {r:.3f}, left {l:.3f} BW"))
     return out
 
 

@@ -35,8 +35,12 @@ def _frame_times(a) -> list:
     st = a.replay.state_transition
     mid = a.events.start + 0.5 * a.events.duration
     end = float(a.replay.evaluation.record.t[-1])
-    return [("1: initial", t0), ("2: state transition", st if st is not None else math.nan),
-            ("3: 50 % motion", mid), ("4: final", end)]
+    frames = [("initial", t0), ("state transition", st if st is not None else math.nan),
+              ("50 % motion", mid), ("final", end)]
+    # in time order (a late state transition comes after 50 %); a missing one stays second
+    order = sorted(range(4), key=lambda i: (frames[i][1] if math.isfinite(frames[i][1])
+                                            else frames[i - 1][1], i))
+    return [(f"{k + 1}: {frames[i][0]}", frames[i][1]) for k, i in enumerate(order)]
 
 
 def _q_at(rec, t):
