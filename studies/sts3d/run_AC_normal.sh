@@ -77,6 +77,6 @@ esac
 #     stage 18's best, sigma 0.25, population 32.
 # 20. (--stage20; stopped at generation 82, never beating its start): SeatOffTime (seat-off
 #     by 0.9 s, weight 100), from stage 19's best, sigma 0.25, population 32.
-# 21. the AC_normal run: arms_on_legs (AC's forearms must not lean on the thighs, weight
+# 21. the AC_normal run: SeatOffTime kept, plus arms_on_legs (AC's forearms must not lean on the thighs, weight
 #     300 per BW averaged), from stage 19's best, sigma 0.15, population 32.
 stage AC_normal AC_normal_stage19_best.par --popsize 32 --sigma 0.15 "$@"
