@@ -40,8 +40,9 @@ CONTROLLER = {"AC": {"states": ["P1", "P2", "P3"], "init": "init/AC_three_state_
 #: AC's crossed forearms must not lean on the thighs: stage 19's best pushed 0.6 BW with
 #: its left forearm at seat-off (counted as push-off by the report).  The peak above
 #: 0.02 BW, per BW (averaged at weight 300, stage 21, a 0.7 BW peak cost only 8).
-AC_NO_PUSH = {"type": "ContactForce", "name": "arms_on_legs", "pairs": ["arm_body_r", "arm_body_l"],
-              "exclude": ["torso"], "max_bw": 0.02, "aggregate": "max", "weight": 100.0}
+AC_NO_PUSH = {"type": "ContactForce", "name": "arms_on_legs",
+              "pairs": ["arm_body_r", "arm_body_l"], "exclude": ["torso"], "max_bw": 0.02,
+              "aggregate": "max", "weight": 100.0}
 KNEE_LOAD = {"type": "JointLoad", "name": "knee_load", "joints": ["knee_r", "knee_l"],
              "max_bw": 3.0, "squared_penalty": 1.0, "weight": 10.0}
 

@@ -19,9 +19,9 @@ from .wang2012 import Wang2012, muscle_mass, wang2012_rates
 
 __all__ = ["Measure", "RangePenalty", "MeasureInput", "PelvisHeight", "Survival", "DofRange",
            "CubedMuscleActivation", "MotorTorque", "Wang2012", "JointLoad",
-           "GroundReactionForce", "ContactForce", "BalanceOverFeet", "SeatOffTime", "MEASURE_TYPES", "make_measure",
-           "wang2012_rates",
-           "muscle_mass", "time_average", "GRAVITY"]
+           "GroundReactionForce", "ContactForce", "BalanceOverFeet", "SeatOffTime",
+           "MEASURE_TYPES", "make_measure", "wang2012_rates", "muscle_mass", "time_average",
+           "GRAVITY"]
 
 #: scenario ``type`` -> class
 MEASURE_TYPES: Mapping[str, type] = {c.kind: c for c in (
