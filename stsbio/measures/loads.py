@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .base import AGGREGATES, Measure, RangePenalty, aggregate
+from .record import contact_selected
 
 __all__ = ["JointLoad", "GroundReactionForce", "ContactForce"]
 
@@ -94,8 +95,8 @@ class GroundReactionForce(Measure):
 class ContactForce(Measure):
     """The magnitude (BW) of the summed force of some contact pairs kept below ``max_bw``:
     the time-average (or ``aggregate = "max"``, the largest) range penalty.  ``pairs``: the
-    contact forces' names (``arm_body_r``); ``exclude``: geometries whose contacts do not
-    count (``torso``: crossed arms resting on the chest).  For AC, whose crossed forearms
+    contact forces' names (``arm_body_r``); ``exclude``: environment geometries whose
+    contacts do not count (``torso``: crossed arms resting on the chest).  For AC, whose crossed forearms
     must not lean on the thighs."""
 
     pairs: tuple = ()
@@ -121,8 +122,7 @@ class ContactForce(Measure):
             raise ValueError(f"measure {self.name!r}: the model has no contact {missing}")
         f = np.zeros((rec.t.size, 3))
         for name, v in rec.contact_detail.items():
-            parts = name.split(".")
-            if parts[0] in self.pairs and not set(parts[1:]) & set(self.exclude):
+            if contact_selected(name, self.pairs, self.exclude):
                 f += v
         return np.linalg.norm(f, axis=1) / rec.body_weight
 

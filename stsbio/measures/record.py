@@ -36,6 +36,13 @@ KINEMATICS_INTERVAL = 0.005
 
 
 
+def contact_selected(name: str, pairs, exclude_env=()) -> bool:
+    """Whether contact ``"pair.geometry_a.geometry_b"`` belongs to one of ``pairs`` and its
+    environment geometry (``geometry_b``) is not in ``exclude_env``."""
+    parts = name.split(".")
+    return parts[0] in pairs and (len(parts) < 3 or parts[2] not in exclude_env)
+
+
 @dataclass
 class MeasureInput:
     model: object

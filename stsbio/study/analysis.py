@@ -32,6 +32,7 @@ from typing import Optional
 import numpy as np
 import pandas as pd
 
+from ..measures.record import contact_selected
 from ..timenorm import RiseEvents, detect_rises, percent_grid, time_normalize
 
 __all__ = ["Analysis", "analyze", "rajagopal_angles", "KINEMATICS_COLUMNS", "push_off_forces"]
@@ -84,8 +85,7 @@ def _contact_sum(tr, prefixes, exclude_env=()) -> np.ndarray:
         if not ch.endswith(".force_x"):
             continue
         name = ch[:-len(".force_x")]
-        parts = name.split(".")
-        if parts[0] in prefixes and (len(parts) < 3 or parts[2] not in exclude_env):
+        if contact_selected(name, prefixes, exclude_env):
             out += tr.get([f"{name}.force_{x}" for x in "xyz"])
     return out
 
