@@ -25,12 +25,19 @@ per strategy (rad; relative to the thorax, OpenSim's arm_flex/add/rot, elbow_fle
   extended 30 deg (elbow_flex -0.5236), as the thesis states; then arm_flex and arm_add are
   solved so the wrist sphere rests on the armrest top (AP, over the armrest's centre line)
   or on top of the thigh capsule (TP): the thesis's "additional offset to ensure contact".
-* AC (arms crossed on the chest, "guessed" in the thesis too): upper arms along the trunk,
-  internally rotated 80 deg, elbows bent 69 deg, so the forearms lie across the front of
-  the lower chest; the left arm 14 deg more flexed, its forearm in front of and above the
-  right one, so that they do not intersect.  Angles from a small bounded search: every
-  arm capsule at least 8 mm from the torso, the thighs and the other forearm, every
-  normalized fiber length within 0.6..1.4 (rigid tendon), wrists towards the other side.
+* AC (arms crossed on the chest, "guessed" in the thesis too): upper arms along the trunk
+  (flexed 11 and 2 deg, right and left), internally rotated 83 and 85 deg, elbows bent 92
+  and 80 deg, so that the forearms cross close to the front of the lower chest, the right
+  wrist 7 cm left of the midline, the left wrist 4 cm right of it.  Angles from a small
+  bounded search (random, then Nelder-Mead; nearly symmetric, since the controller is):
+  every arm capsule at least 4 mm from the torso and the other arm, and at least 10 mm
+  (found: 19 mm) from the thighs, seated *and* in the deep forward leans the optimized
+  rises reach (pelvis tilt -3..21 deg, lumbar -68..-85 deg, hips 49..72 deg); every arm
+  normalized fiber length within 0.5..1.5 (rigid tendon).  The earlier pose (elbows 69
+  deg, forearms 12 cm in front of the lower chest; arm_flex 0.20/0.44, arm_add 0.12/0.07,
+  arm_rot 1.40, elbow_flex 1.20 rad) was clear only when seated: in those leans its
+  forearms sat 3-6 cm inside the thighs, and the optimized AC rises pushed off them with
+  0.4-0.7 BW (studies/sts3d curriculum stages 19-22).
 """
 from __future__ import annotations
 
@@ -125,7 +132,7 @@ RECIPES: dict[str, SeatedPoseRecipe] = {
     "MCFB1": SeatedPoseRecipe(
         base={seat: _mcfb1_base(seat) for seat in ("normal", "low")},
         strategy={"AS": _arms(*_AS), "AP": _arms(*_PUSH), "TP": _arms(*_PUSH),
-                  "AC": _arms(0.20, 0.12, 1.40, 1.20, left=(0.44, 0.07, 1.40, 1.20))},
+                  "AC": _arms(0.188, -0.062, 1.456, 1.61, left=(0.031, -0.122, 1.491, 1.399))},
         seat_geometry=("butt", "thigh_r", "thigh_l"),
         legs=(("hip_flexion_r", "knee_angle_r", ("heel_r", "toe_medial_r", "toe_lateral_r")),
               ("hip_flexion_l", "knee_angle_l", ("heel_l", "toe_medial_l", "toe_lateral_l"))),

@@ -164,3 +164,23 @@ def test_stays_seated_for_half_a_second(spec, poses, strategy, seat):
             pen += [_armrest_gap(m, st, env, chair, s) for s in "rl"]
         worst = min(worst, min(pen))
     assert worst > -0.006, worst  # a few mm at most
+
+
+#: trunk and hip angles (deg: pelvis tilt, lumbar extension, hip flexion) of the deep forward
+#: leans the optimized AC rises reach before and at seat-off (curriculum stages 19-22)
+AC_LEANS = ((21.0, -74.0, 49.0), (12.0, -77.0, 59.0), (-3.0, -68.0, 72.0), (5.0, -85.0, 65.0))
+
+
+@pytest.mark.parametrize("seat", SEATS)
+def test_ac_forearms_clear_the_thighs_in_the_lean(spec, model, poses, seat):
+    """The crossed arms must stay off the thighs when the trunk leans over them: the old
+    pose (forearms across the lower chest) sank 3-6 cm into them, and the rises pushed off."""
+    arm = [f"{g}_{s}" for s in "rl" for g in ("upper_arm", "forearm", "wrist")]
+    for tilt, lumbar, hip in AC_LEANS:
+        pose = dict(poses[("AC", seat)], pelvis_tilt=math.radians(tilt),
+                    lumbar_extension=math.radians(lumbar),
+                    hip_flexion_r=math.radians(hip), hip_flexion_l=math.radians(hip))
+        gaps = body_pair_gaps(spec, model, _state(model, pose))
+        legs = {k: v for k, v in gaps.items() if set(k) & set(arm) and
+                set(k) & {"thigh_r", "thigh_l"}}
+        assert legs and min(legs.values()) > 0.01, (tilt, lumbar, hip, min(legs.values()))

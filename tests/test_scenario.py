@@ -43,6 +43,8 @@ def test_planar_study_scenario_loads_and_builds():
     ("name='x'\n[model]\nfile='H1120_planar'\n[controller]\ngains='mine'\n[[measures]]\ntype='Survival'",
      "gains = 'mine'"),
     ("name = \n", "not valid TOML"),
+    ("name='x'\n[model]\nfile='H1120_planar'\n[pose]\ncoordinates_deg={knee_angle_r='bent'}"
+     "\n[[measures]]\ntype='Survival'", r"\[pose\] coordinates_deg = .*expected a table"),
 ])
 def test_bad_scenarios_name_the_file_and_key(tmp_path, text, match):
     p = tmp_path / "bad.toml"
@@ -50,6 +52,22 @@ def test_bad_scenarios_name_the_file_and_key(tmp_path, text, match):
     with pytest.raises(ScenarioError, match=match) as err:
         load_scenario(p)
     assert str(p) in str(err.value)
+
+
+def test_pose_coordinates_deg_override_the_recipe():
+    from stsbio.scenario.setup import build
+    sc = load_scenario(PLANAR)
+    base = build(sc)
+    i = base.model.coordinate_names.index("lumbar_extension")
+    over = build(sc.with_changes(pose={"coordinates_deg": {"lumbar_extension": -30.0}}))
+    assert np.degrees(over.initial_q["lumbar_extension"]) == pytest.approx(-30.0)
+    assert base.initial_q["lumbar_extension"] != pytest.approx(over.initial_q["lumbar_extension"])
+    assert i >= 0 and over.initial_q["knee_angle_r"] == base.initial_q["knee_angle_r"]
+    for name, match in (("elbow_flex_r", "no coordinate 'elbow_flex_r'"),
+                        ("pelvis_tx", "'pelvis_tx' is translational")):
+        with pytest.raises(ScenarioError, match=match) as err:
+            build(sc.with_changes(pose={"coordinates_deg": {name: 10.0}}))
+        assert "[pose]" in str(err.value)
 
 
 def test_toml_round_trip_and_changes(short_scenario):

@@ -7,6 +7,8 @@ it once per worker process.
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
@@ -128,6 +130,19 @@ def _standing_with_arms(spec, model, seated: dict, lean_deg: float) -> dict:
     return q
 
 
+def _coordinates_deg(model, over: dict) -> dict:
+    """``[pose] coordinates_deg`` as coordinate values (rad); only rotational coordinates."""
+    kinds = dict(zip(model.coordinate_names, model.motion_types))
+    out = {}
+    for name, deg in over.items():
+        if name not in kinds:
+            raise ValueError(f"coordinates_deg: the model has no coordinate '{name}'")
+        if kinds[name] != "rotational":
+            raise ValueError(f"coordinates_deg: '{name}' is {kinds[name]}, not rotational")
+        out[name] = math.radians(float(deg))
+    return out
+
+
 def build(scenario: Scenario) -> Setup:
     from ..chair import add_environment
     from ..compile import compile_model
@@ -142,6 +157,7 @@ def build(scenario: Scenario) -> Setup:
     seat = p["seat"] or scenario["chair"]["seat"]
     try:
         q0 = seated_pose(spec, p["strategy"], seat, chair=chair)
+        q0.update(_coordinates_deg(model, p["coordinates_deg"]))
         if p["posture"] == "standing":
             q0 = _standing_with_arms(spec, model, q0, p["lean_deg"])
     except (ValueError, StsbioError) as err:

@@ -12,6 +12,8 @@ A scenario is a TOML file (or the same structure as a dict, for scripted batches
     strategy = "AC"                  # AC | AS | AP | TP (seated initial pose)
     posture = "seated"               # or "standing": upright, the strategy's arms, feet
     lean_deg = 3.0                   # flat, leaning forward lean_deg about the ankles
+    coordinates_deg = {}             # rotational coordinates set over the recipe's pose
+                                     # (deg), e.g. {elbow_flex_r = 90.0}
     [simulation]
     duration = 3.0                   # s
     dt = 0.001                       # s
@@ -59,7 +61,8 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
     "model": {"file": None},
     "chair": {"seat": "normal", "seat_height": None, "armrests": None,
               "armrest_height": None, "armrest_x": None, "armrest_z": None},
-    "pose": {"strategy": "AC", "seat": None, "posture": "seated", "lean_deg": 3.0},
+    "pose": {"strategy": "AC", "seat": None, "posture": "seated", "lean_deg": 3.0,
+             "coordinates_deg": {}},
     "simulation": {"duration": 3.0, "dt": 0.001, "fall_height": 0.8, "fall_after": 1.5,
                    "joint_load_every": 10, "record_every": 1},
     "controller": {"gains": "thesis", "symmetric": False, "motor_feedback": "joint",
@@ -219,6 +222,11 @@ def from_dict(raw: Mapping, where: str = "<scenario>", base_dir: Optional[Path] 
             len(set(states)) != len(states):
         raise ScenarioError(f"{where}: [controller] states = {states!r}: expected a list of "
                             "distinct names")
+    over = sections["pose"]["coordinates_deg"]
+    if not isinstance(over, dict) or not all(isinstance(v, (int, float)) and
+                                             not isinstance(v, bool) for v in over.values()):
+        raise ScenarioError(f"{where}: [pose] coordinates_deg = {over!r}: expected a table "
+                            "of coordinate = degrees")
     if sections["pose"]["posture"] not in ("seated", "standing"):
         raise ScenarioError(f"{where}: [pose] posture = {sections['pose']['posture']!r}: "
                             "expected 'seated' or 'standing'")

@@ -51,6 +51,7 @@ case "$1" in
 --stage12) shift; exec sh studies/sts3d/curriculum/run_AC_stand_fresh.sh "$@" ;;
 --stage13) shift; stage AC_normal_stage13 AC_three_state_calm.par --popsize 16 --sigma 0.15 "$@" ;;
 --stage14) shift; stage AC_normal_stage14 AC_normal_stage13_best.par --popsize 24 --sigma 0.3 "$@" ;;
+--stage22) shift; stage AC_normal_stage22 AC_normal_stage21_best.par --popsize 32 --sigma 0.15 "$@" ;;  # measures: curriculum/runs/AC_normal_stage22/scenario.toml
 --stage21) shift; stage AC_normal_stage21 AC_normal_stage19_best.par --popsize 32 --sigma 0.15 "$@" ;;  # measures: curriculum/runs/AC_normal_stage21/scenario.toml
 --stage20) shift; stage AC_normal_stage20 AC_normal_stage19_best.par --popsize 32 --sigma 0.25 "$@" ;;  # measures: curriculum/runs/AC_normal_stage20/scenario.toml
 --stage19) shift; stage AC_normal_stage19 AC_normal_stage18_best.par --popsize 32 --sigma 0.25 "$@" ;;  # measures: curriculum/runs/AC_normal_stage19/scenario.toml
@@ -81,6 +82,9 @@ esac
 # 21. (--stage21; stopped at generation 236, sigma 0.04): SeatOffTime kept, plus
 #     arms_on_legs (AC's forearms must not lean on the thighs, weight 300 per BW averaged),
 #     from stage 19's best, sigma 0.15, population 32.
-# 22. the AC_normal run: arms_on_legs on the peak (above 0.02 BW, weight 100 per BW), from
-#     stage 21's best, sigma 0.15, population 32.
-stage AC_normal AC_normal_stage21_best.par --popsize 32 --sigma 0.15 "$@"
+# 22. (--stage22; stopped at generation 109, sigma 0.031): arms_on_legs on the peak (above
+#     0.02 BW, weight 100 per BW), from stage 21's best, sigma 0.15, population 32.
+# 23. the AC_normal run: the new AC arm pose (stsbio/pose_recipes.py: forearms crossed close
+#     to the chest, clear of the thighs in the deep lean; the arm ranges follow it), from
+#     stage 22's best, sigma 0.15, population 32.
+stage AC_normal AC_normal_stage22_best.par --popsize 32 --sigma 0.15 "$@"
