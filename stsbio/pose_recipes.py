@@ -29,8 +29,9 @@ per strategy (rad; relative to the thorax, OpenSim's arm_flex/add/rot, elbow_fle
   (flexed 11 and 2 deg, right and left), internally rotated 83 and 85 deg, elbows bent 92
   and 80 deg, so that the forearms cross close to the front of the lower chest, the right
   wrist 7 cm left of the midline, the left wrist 4 cm right of it.  Angles from a small
-  bounded search (random, then Nelder-Mead; nearly symmetric, since the controller is):
-  every arm capsule at least 4 mm from the torso and the other arm, and at least 10 mm
+  bounded search (tools/search_ac_arm_pose.py: random, then Nelder-Mead; nearly
+  symmetric, since the controller is): every arm capsule at least 4 mm from the torso
+  and 3 mm from the other arm, and at least 10 mm
   (found: 19 mm) from the thighs, seated *and* in the deep forward leans the optimized
   rises reach (pelvis tilt -3..21 deg, lumbar -68..-85 deg, hips 49..72 deg); every arm
   normalized fiber length within 0.5..1.5 (rigid tendon).  The earlier pose (elbows 69
