@@ -31,11 +31,12 @@ AC_ARM_WEIGHT = 2.0
 #: per-strategy controller settings over base.toml's.  AC: three states (lean, rise, stand),
 #: warm-started from the curriculum (curriculum/runs/README.md): stage 7's lean and rise
 #: states with stage 12's quiet stand state (tools/make_state_inits.py three).
-#: AS, AP, TP start from the AC rise (stage 15's best): with it AS stands until 2.5 s with
-#: the shoulders flexing 12 deg, TP until 2.3 s, AP until 1.6 s (the stage 7 controller fell at
-#: 1.9-2.2 s in all three).
+#: AS, AP, TP start from the AC rise of stage 22 (its trunk and seat-off are better than
+#: stage 15's): with it AS stands until 2.5 s with the shoulders flexing 14 deg, TP until
+#: 2.1 s (stage 15's: 2.5 s, 2.3 s; the stage 7 controller fell at 1.9-2.2 s in all three);
+#: AP falls at 1.5 s with either (stage 15's until 1.6 s).
 CONTROLLER = {"AC": {"states": ["P1", "P2", "P3"], "init": "init/AC_three_state_calm.par"},
-              **{s: {"states": ["P1", "P2", "P3"], "init": "init/AC_normal_stage15_best.par"}
+              **{s: {"states": ["P1", "P2", "P3"], "init": "init/AC_normal_stage22_best.par"}
                  for s in ("AS", "AP", "TP")}}
 #: AC's crossed forearms must not lean on the thighs: stage 19's best pushed 0.6 BW with
 #: its left forearm at seat-off (counted as push-off by the report).  The peak above

@@ -15,6 +15,12 @@ smallest of (mm, or mm-like units):
 * the wrists crossed: the right one at least 3 cm left of the midline and vice versa;
 * arm_rot within 1.5 rad (the joint's range ends at pi/2), elbow_flex within 0.1..2.5 rad.
 
+What this pose does not do: rest the upper arms on the torso.  Relaxed, they fall 12-15
+deg onto it within 0.1 s (curriculum stage 23), so holding them is muscle work, as the
+thesis found (its AC spent 394 J in the arms).  Requiring them to rest there (within 2 mm)
+leaves no candidate with a positive margin (best -5.4: the forearms then pass through
+the round torso capsule or each other, or sink into the thighs in the lean).
+
 Random samples, then Nelder-Mead from the four best; prints each refined candidate (its
 margin and the eight angles).  Takes 2-4 minutes; with the defaults the best is the
 recipe's pose (margin 8.9).
