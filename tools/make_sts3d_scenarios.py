@@ -44,6 +44,15 @@ CONTROLLER = {"AC": {"states": ["P1", "P2", "P3"], "init": "init/AC_three_state_
 AC_NO_PUSH = {"type": "ContactForce", "name": "arms_on_legs",
               "pairs": ["arm_body_r", "arm_body_l"], "exclude": ["torso"], "max_bw": 0.02,
               "aggregate": "max", "weight": 100.0}
+#: AS swings the arms forward while it rises.  From the AC rise, stage 1 of AS_normal stood
+#: at generation 39 with the shoulders flexing only 7 deg (the report asks >= 10) and the
+#: humerus rotating in until a wrist met the opposite thigh; so, as the thesis did for its
+#: first runs (3.5: range measures on the arm joints "to increase the speed of finding
+#: solutions"), AS has shoulder-flexion ranges around seat-off (per deg^2 below, averaged
+#: over the window).
+AS_SWING = [{"type": "DofRange", "name": f"arm_swing_{s}", "dof": f"arm_flex_{s}",
+             "min_deg": 20.0, "start_time": 0.7, "stop_time": 1.3, "weight": 0.2}
+            for s in "rl"]
 KNEE_LOAD = {"type": "JointLoad", "name": "knee_load", "joints": ["knee_r", "knee_l"],
              "max_bw": 3.0, "squared_penalty": 1.0, "weight": 10.0}
 
@@ -61,6 +70,8 @@ def scenario(base, strategy: str, condition: str):
                                  "min_deg": round(a - AC_ARM_HALF_RANGE_DEG, 1),
                                  "max_deg": round(a + AC_ARM_HALF_RANGE_DEG, 1)})
         measures.append(dict(AC_NO_PUSH))
+    if strategy == "AS":
+        measures += [dict(m) for m in AS_SWING]
     if condition == "unloaded":
         measures.append(dict(KNEE_LOAD))
     controller = dict(CONTROLLER.get(strategy, {}))

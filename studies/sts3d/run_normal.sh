@@ -3,6 +3,9 @@
 # from the scenario's initial guess (the AC rise, tools/make_sts3d_scenarios.py), resumable:
 #     sh studies/sts3d/run_normal.sh AS [more stsbio optimize options]
 # Run from the repository root; results in studies/sts3d/results/<S>_normal.
+# AS: stage 1 (curriculum/runs/AS_normal_stage1; stopped at generation 45) stood but hardly
+# swung the arms; stage 2 adds the arm-swing ranges (tools/make_sts3d_scenarios.py AS_SWING):
+#     sh studies/sts3d/run_normal.sh AS --init studies/sts3d/init/AS_normal_stage1_best.par
 set -e
 s=$1
 shift
