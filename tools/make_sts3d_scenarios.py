@@ -38,10 +38,11 @@ AC_ARM_WEIGHT = 2.0
 CONTROLLER = {"AC": {"states": ["P1", "P2", "P3"], "init": "init/AC_three_state_calm.par"},
               **{s: {"states": ["P1", "P2", "P3"], "init": "init/AC_normal_stage22_best.par"}
                  for s in ("AS", "AP", "TP")}}
-#: AC's crossed forearms must not lean on the thighs: stage 19's best pushed 0.6 BW with
-#: its left forearm at seat-off (counted as push-off by the report).  The peak above
-#: 0.02 BW, per BW (averaged at weight 300, stage 21, a 0.7 BW peak cost only 8).
-AC_NO_PUSH = {"type": "ContactForce", "name": "arms_on_legs",
+#: AC's crossed forearms, and AS's swinging arms, must not lean on the thighs: AC's stage 19
+#: best pushed 0.6 BW with its left forearm at seat-off, AS's stage 2 0.29 BW per arm
+#: (counted as push-off by the report).  The peak above 0.02 BW, per BW (averaged at
+#: weight 300, AC stage 21, a 0.7 BW peak cost only 8).
+NO_PUSH = {"type": "ContactForce", "name": "arms_on_legs",
               "pairs": ["arm_body_r", "arm_body_l"], "exclude": ["torso"], "max_bw": 0.02,
               "aggregate": "max", "weight": 100.0}
 #: AS swings the arms forward while it rises.  From the AC rise, stage 1 of AS_normal stood
@@ -69,9 +70,10 @@ def scenario(base, strategy: str, condition: str):
                 measures.append({"type": "DofRange", "dof": c, "weight": AC_ARM_WEIGHT,
                                  "min_deg": round(a - AC_ARM_HALF_RANGE_DEG, 1),
                                  "max_deg": round(a + AC_ARM_HALF_RANGE_DEG, 1)})
-        measures.append(dict(AC_NO_PUSH))
     if strategy == "AS":
         measures += [dict(m) for m in AS_SWING]
+    if strategy in ("AC", "AS"):
+        measures.append(dict(NO_PUSH))
     if condition == "unloaded":
         measures.append(dict(KNEE_LOAD))
     controller = dict(CONTROLLER.get(strategy, {}))

@@ -20,6 +20,7 @@ GRF_RANGE = (1.0, 1.8)       # BW
 ENERGY_RANGE = (500.0, 2000.0)  # J per rise
 SHOULDER_FLEX_MIN = 10.0     # deg of arm_flex gained during the rise (AS)
 CROSSED_HALF_RANGE = 15.0    # deg around the seated arm angles (AC)
+NO_SUPPORT = ("AC", "AS")    # strategies whose arms must not push on the legs or chair
 KNEE_UNLOAD = 0.20           # at least 20 % less peak knee load when unloaded
 UPRIGHT_MAX = 30.0           # deg from upright at the end (OpenCap STS1 stands at about -15)
 TRUNK_CHAIN = ("pelvis_tilt", "lumbar_extension", "thorax_extension")
@@ -147,6 +148,7 @@ def solution_checks(a) -> list:
                          " deg of the seated ones", bool(max(dev) <= CROSSED_HALF_RANGE)
                          if dev else None, f"largest change {max(dev):.0f} deg" if dev
                          else "model has no arms"))
+    if s in NO_SUPPORT:
         r, l = m["peak_push_off_r_bw"], m["peak_push_off_l_bw"]
         if math.isfinite(r) and math.isfinite(l):
             out.append(Check("does not push off", f"peak push-off (arms on the legs or chair) "

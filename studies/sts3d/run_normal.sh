@@ -4,8 +4,11 @@
 #     sh studies/sts3d/run_normal.sh AS [more stsbio optimize options]
 # Run from the repository root; results in studies/sts3d/results/<S>_normal.
 # AS: stage 1 (curriculum/runs/AS_normal_stage1; stopped at generation 45) stood but hardly
-# swung the arms; stage 2 adds the arm-swing ranges (tools/make_sts3d_scenarios.py AS_SWING):
+# swung the arms; stage 2 (curriculum/runs/AS_normal_stage2; stopped at generation 113) added
+# the arm-swing ranges (tools/make_sts3d_scenarios.py AS_SWING):
 #     sh studies/sts3d/run_normal.sh AS --init studies/sts3d/init/AS_normal_stage1_best.par
+# and pushed off the thighs at seat-off (0.29 BW per arm); stage 3 adds NO_PUSH:
+#     sh studies/sts3d/run_normal.sh AS --init studies/sts3d/init/AS_normal_stage2_best.par
 set -e
 s=$1
 shift
