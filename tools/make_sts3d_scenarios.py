@@ -51,9 +51,15 @@ NO_PUSH = {"type": "ContactForce", "name": "arms_on_legs",
 #: first runs (3.5: range measures on the arm joints "to increase the speed of finding
 #: solutions"), AS has shoulder-flexion ranges around seat-off (per deg^2 below, averaged
 #: over the window).
-AS_SWING = [{"type": "DofRange", "name": f"arm_swing_{s}", "dof": f"arm_flex_{s}",
-             "min_deg": 20.0, "start_time": 0.7, "stop_time": 1.3, "weight": 0.2}
-            for s in "rl"]
+#: Stage 3 showed why AS's forearms met the thighs: from the AC rise, the humeri rotated in
+#: 70-90 deg, folding the forearms across the belly (AC's habit); so the humerus rotation is
+#: kept within 30 deg of AS's seated 0 (its seated pose, thesis 3.3) too (weight 0.02 per
+#: deg^2: 53 per arm for stage 3's best).
+AS_SWING = [m for s in "rl" for m in (
+    {"type": "DofRange", "name": f"arm_swing_{s}", "dof": f"arm_flex_{s}", "min_deg": 20.0,
+     "start_time": 0.7, "stop_time": 1.3, "weight": 0.2},
+    {"type": "DofRange", "name": f"arm_rot_{s}_range", "dof": f"arm_rot_{s}",
+     "min_deg": -30.0, "max_deg": 30.0, "weight": 0.02})]
 KNEE_LOAD = {"type": "JointLoad", "name": "knee_load", "joints": ["knee_r", "knee_l"],
              "max_bw": 3.0, "squared_penalty": 1.0, "weight": 10.0}
 

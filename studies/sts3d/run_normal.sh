@@ -7,8 +7,11 @@
 # swung the arms; stage 2 (curriculum/runs/AS_normal_stage2; stopped at generation 113) added
 # the arm-swing ranges (tools/make_sts3d_scenarios.py AS_SWING):
 #     sh studies/sts3d/run_normal.sh AS --init studies/sts3d/init/AS_normal_stage1_best.par
-# and pushed off the thighs at seat-off (0.29 BW per arm); stage 3 adds NO_PUSH:
+# and pushed off the thighs at seat-off (0.29 BW per arm); stage 3 (stopped at generation 58)
+# added NO_PUSH:
 #     sh studies/sts3d/run_normal.sh AS --init studies/sts3d/init/AS_normal_stage2_best.par
+# stage 4 adds the humerus-rotation ranges (AS_SWING):
+#     sh studies/sts3d/run_normal.sh AS --init studies/sts3d/init/AS_normal_stage3_best.par
 set -e
 s=$1
 shift
