@@ -35,9 +35,11 @@ AC_ARM_WEIGHT = 2.0
 #: stage 15's): with it AS stands until 2.5 s with the shoulders flexing 14 deg, TP until
 #: 2.1 s (stage 15's: 2.5 s, 2.3 s; the stage 7 controller fell at 1.9-2.2 s in all three);
 #: AP falls at 1.5 s with either (stage 15's until 1.6 s).
+#: TP starts from AS stage 2's rise instead: it stands until 2.5 s on TP (curriculum/runs).
 CONTROLLER = {"AC": {"states": ["P1", "P2", "P3"], "init": "init/AC_three_state_calm.par"},
               **{s: {"states": ["P1", "P2", "P3"], "init": "init/AC_normal_stage22_best.par"}
-                 for s in ("AS", "AP", "TP")}}
+                 for s in ("AS", "AP")},
+              "TP": {"states": ["P1", "P2", "P3"], "init": "init/AS_normal_stage2_best.par"}}
 #: AC's crossed forearms, and AS's swinging arms, must not lean on the thighs: AC's stage 19
 #: best pushed 0.6 BW with its left forearm at seat-off, AS's stage 2 0.29 BW per arm
 #: (counted as push-off by the report).  The peak above 0.02 BW, per BW (averaged at

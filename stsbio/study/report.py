@@ -37,8 +37,11 @@ __all__ = ["write_study_report", "StudyReport", "NOT_OPTIMIZED"]
 
 NOT_OPTIMIZED = "not optimized yet"
 REPLAYED = "replayed"
-#: checks without which a replayed run is not a solution (it is shown as such)
-NOT_A_SOLUTION = ("stands", "no fall", "stays on the chair")
+#: checks without which a replayed run is not a solution (it is shown as such): it must
+#: stand, and do what its strategy says (a rise that leans its "swinging" arms on the thighs
+#: is a thigh push-off, not an arm swing)
+NOT_A_SOLUTION = ("stands", "no fall", "stays on the chair", "keeps the arms crossed",
+                  "does not push off", "flexes the shoulders", "uses the hands")
 
 
 class StudyReport(dict):
@@ -192,7 +195,7 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
             figs[f"{c.key}.gif"] = f"motion/{c.key}.gif"
         fails = [k.name for k in checks[c.key] if k.passed is False]
         if any(f in fails for f in NOT_A_SOLUTION):
-            # an unconverged or fallen run is shown, and said to be no solution
+            # a fallen run, or one off its strategy, is shown and said to be no solution
             states[c.key] = (f"{REPLAYED}, not a solution (fails: "
                              f"{', '.join(f for f in fails if f in NOT_A_SOLUTION)})")
         say(f"{c.key}: replayed {sol.par.name} in {time.perf_counter() - t0:.1f} s; "

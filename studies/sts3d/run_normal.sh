@@ -12,6 +12,9 @@
 #     sh studies/sts3d/run_normal.sh AS --init studies/sts3d/init/AS_normal_stage2_best.par
 # stage 4 adds the humerus-rotation ranges (AS_SWING):
 #     sh studies/sts3d/run_normal.sh AS --init studies/sts3d/init/AS_normal_stage3_best.par
+# TP: from AS stage 2's best, TP_normal.toml's init (it stands until 2.5 s on TP, the AC rise
+# of stage 22 until 2.1 s); the run was started with the same init given explicitly:
+#     sh studies/sts3d/run_normal.sh TP --init studies/sts3d/init/AS_normal_stage2_best.par
 set -e
 s=$1
 shift
