@@ -62,6 +62,7 @@ AS_SWING = [m for s in "rl" for m in (
      "start_time": 0.7, "stop_time": 1.3, "weight": 0.2},
     {"type": "DofRange", "name": f"arm_rot_{s}_range", "dof": f"arm_rot_{s}",
      "min_deg": -30.0, "max_deg": 30.0, "weight": 0.02})]
+LOW_FALL_AFTER = 2.0  # s
 KNEE_LOAD = {"type": "JointLoad", "name": "knee_load", "joints": ["knee_r", "knee_l"],
              "max_bw": 3.0, "squared_penalty": 1.0, "weight": 10.0}
 
@@ -87,7 +88,15 @@ def scenario(base, strategy: str, condition: str):
     controller = dict(CONTROLLER.get(strategy, {}))
     init = controller.get("init", base["controller"]["init"])
     controller["init"] = init if condition == "normal" else f"results/{strategy}_normal/best.par"
+    sim = {}
+    if condition == "low":
+        # from the low seat a warm-started rise is first too slow to be up by 1.5 s; a fall
+        # test from 1.5 s then ends every candidate at 1.5 s, seated, with nearly the same
+        # score (TP_low's first run: 71 generations at 305-355, no gradient towards rising).
+        # From 2.0 s, late rises are scored by how far below the height target they are.
+        sim = {"fall_after": LOW_FALL_AFTER}
     return base.with_changes(name=f"{strategy}_{condition}", chair={"seat": seat},
+                             simulation=sim,
                              pose={"strategy": strategy, "seat": seat},
                              controller=controller, measures=measures)
 
