@@ -63,8 +63,12 @@ AS_SWING = [m for s in "rl" for m in (
     {"type": "DofRange", "name": f"arm_rot_{s}_range", "dof": f"arm_rot_{s}",
      "min_deg": -30.0, "max_deg": 30.0, "weight": 0.02})]
 LOW_FALL_AFTER = 2.0  # s
+#: knee unloading (thesis 3.6: "an additional penalty measure ... to penalize knee joint
+#: load"; its form is not given): the peak above 3 BW, squared.  Time-averaged (weight 10)
+#: it cost 19 for TP_normal's rise and, in 40 generations of TP_unloaded, lowered the peak
+#: only from 8.24 to 7.75 BW (-6 %): the load is above 3 BW only around seat-off.
 KNEE_LOAD = {"type": "JointLoad", "name": "knee_load", "joints": ["knee_r", "knee_l"],
-             "max_bw": 3.0, "squared_penalty": 1.0, "weight": 10.0}
+             "max_bw": 3.0, "squared_penalty": 1.0, "aggregate": "max", "weight": 2.0}
 
 
 def scenario(base, strategy: str, condition: str):
