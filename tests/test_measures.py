@@ -68,6 +68,20 @@ def test_pelvis_height_counts_time_not_reached_with_the_last_height(model):
     assert Survival().value(make_rec(model, np.linspace(0, 3, 31))) == 0.0
 
 
+def test_pelvis_height_after_a_blowup_counts_the_missing_time_as_down(model):
+    """A run-away state's last heights mean nothing: a blow-up that threw the pelvis up at
+    1.2 s must not cost less than staying seated."""
+    t = np.linspace(0, 1.2, 121)
+    q = np.zeros((t.size, model.n_coordinates))
+    q[:, model.coordinate("pelvis_ty")] = 3.0 - pelvis_com_height(model, 0.0)   # thrown up
+    for status in ("blowup", "nan"):
+        rec = make_rec(model, t, q, status=status, duration=3.0)
+        assert PelvisHeight(min_height=0.9).value(rec) == pytest.approx(0.9)
+    # the same heights of a run the fall rule stopped keep the last shortfall (none here)
+    assert PelvisHeight(min_height=0.9).value(
+        make_rec(model, t, q, status="terminated", duration=3.0)) == 0.0
+
+
 def test_dof_range_in_degrees_and_time_window(model):
     t = np.linspace(0, 2, 201)
     q = np.zeros((t.size, model.n_coordinates))

@@ -16,8 +16,11 @@ class PelvisHeight(Measure):
     """Thesis 3.4's height measure: the pelvis at least ``min_height`` (m) from
     ``start_time`` on.  Value: the time-average, over [start_time, stop_time], of the
     shortfall ``max(0, min_height − pelvis height)`` (m); 0 when it stands.  Time the
-    simulation did not reach (it terminated or failed early) counts with the last height
-    reached, so falling early costs as much as staying down."""
+    simulation did not reach counts with the last height reached when it fell (the
+    termination rule stopped it), so falling early costs as much as staying down; after a
+    numerical failure (NaN, blow-up) it counts as the whole ``min_height``, since the last
+    heights of a run-away state mean nothing (a blow-up that threw the pelvis up would
+    otherwise cost nothing)."""
 
     min_height: float = 0.88
     start_time: float = 1.5
@@ -36,12 +39,14 @@ class PelvisHeight(Measure):
         short = np.maximum(self.min_height - h, 0.0)
         w = (t >= self.start_time) & (t <= stop)
         reached = rec.end_time
+        failed = str(rec.status) not in ("completed", "terminated")
+        last = self.min_height if failed else float(short[-1])
         if reached < self.start_time:  # never got there: the last shortfall holds
-            return float(short[-1])
-        inside = time_average(t[w], short[w]) if w.sum() > 1 else float(short[-1])
+            return last
+        inside = time_average(t[w], short[w]) if w.sum() > 1 else last
         covered = min(reached, stop) - self.start_time
         missing = stop - min(reached, stop)
-        return (inside * covered + short[-1] * missing) / (stop - self.start_time)
+        return (inside * covered + last * missing) / (stop - self.start_time)
 
 
 @dataclass
