@@ -182,6 +182,46 @@ def test_cli_optimize_resumes_after_kill_minus_9(tmp_path, short_scenario):
     assert float(after[-1]["best_so_far"]) <= best_before
 
 
+def test_cli_optimize_writes_the_newest_best_when_terminated(tmp_path, short_scenario):
+    """SIGTERM (kill, pkill, a cluster's time limit) ends `stsbio optimize` cleanly: best.par
+    and best_measures.json are the best so far, not the last one the 60 s throttle wrote."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from stsbio.control import ParameterSet
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "stsbio", "optimize", str(short_scenario), "--out", str(out),
+           "--serial", "--max-generations", "200", "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=tmp_path)
+    try:
+        deadline = time.monotonic() + 120
+        while True:   # until a best newer than generation 0's (which is written at once)
+            try:
+                st = json.loads((out / "status.json").read_text())
+                if st["best_generation"] >= 1 and st["generation"] >= st["best_generation"] + 1:
+                    break
+            except (FileNotFoundError, json.JSONDecodeError, KeyError):
+                pass
+            assert proc.poll() is None, proc.stderr.read().decode()
+            assert time.monotonic() < deadline, "no progress"
+            time.sleep(0.01)
+        os.kill(proc.pid, signal.SIGTERM)
+        assert proc.wait(60) == 128 + signal.SIGTERM
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    st = json.loads((out / "status.json").read_text())
+    written = json.loads((out / "best_measures.json").read_text())
+    assert written["generation"] == st["best_generation"] >= 1
+    assert written["fitness"] == pytest.approx(st["best"], rel=1e-12)
+    newest = ParameterSet.read_par(out / st["best_par"])
+    best = ParameterSet.read_par(out / "best.par")
+    assert all(best[n] == pytest.approx(newest[n], rel=1e-12, abs=1e-15) for n in newest.names)
+
+
 def test_cli_optimize_runs_several_seeds_as_a_batch(tmp_path, short_scenario, capsys):
     from stsbio.cli import main
     out = tmp_path / "batch"

@@ -7,6 +7,7 @@ so ``--resume`` continues a run that was interrupted, even by kill -9.
 """
 from __future__ import annotations
 
+import signal
 import sys
 import time
 from pathlib import Path
@@ -31,6 +32,10 @@ def add_parser(sub) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress lines")
 
 
+def _terminate(signum, frame):
+    raise SystemExit(128 + signum)
+
+
 def run(args) -> int:
     from ..scenario import load_scenario, optimize_scenario
     sc = load_scenario(args.scenario)
@@ -44,9 +49,15 @@ def run(args) -> int:
     out = Path(args.out) if args.out else Path("results") / sc.name
     evaluator = args.scheduler or ("serial" if args.serial else None)
     t0 = time.time()
-    res = optimize_scenario(sc, out, seeds, evaluator=evaluator, workers=args.workers,
-                            resume=args.resume, overwrite=args.overwrite,
-                            max_generations=args.max_generations, progress=not args.quiet)
+    # SIGTERM (kill, pkill, a cluster's time limit) ends the run like Ctrl-C: the cleanup
+    # writes the newest best before the process goes (kill -9 still leaves the checkpoint)
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        res = optimize_scenario(sc, out, seeds, evaluator=evaluator, workers=args.workers,
+                                resume=args.resume, overwrite=args.overwrite,
+                                max_generations=args.max_generations, progress=not args.quiet)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     results = res.runs if hasattr(res, "runs") else [res]
     for s, r in zip(seeds, results):
         print(f"seed {s}: best {r.best_fitness:.6g} at generation {r.best_generation} "

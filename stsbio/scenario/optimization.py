@@ -13,8 +13,8 @@ also gets:
   OpenSim writes motions), and ``best_measures.json`` — its measure breakdown.
 
 The best trajectory is re-simulated in the main process when a new best appears (at most
-once every ``best_every`` seconds) and once more at the end, so it always matches the last
-``.par``.
+once every ``best_every`` seconds) and once more at the end (also when the run is
+interrupted), so it always matches the last ``.par``.
 """
 from __future__ import annotations
 
@@ -132,7 +132,11 @@ def optimize_scenario(scenario: Scenario, out_dir: Union[str, Path, None],
                     prepare_folder(scenario, root / f"seed_{s}")
             result = run_batch(objective, t.mean[free], t.std[free], seeds=list(seeds),
                                out_dir=root, **common)
-        writer.flush()
         return result
     finally:
-        ev.close()
+        # also when interrupted (Ctrl-C, or SIGTERM through the command line): the newest
+        # best waits for best_every seconds, and best.par must not lag the numbered .par
+        try:
+            writer.flush()
+        finally:
+            ev.close()
