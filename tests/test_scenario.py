@@ -139,37 +139,44 @@ def test_controller_describe_lists_every_parameter(capsys):
     assert sum(info["by_category"].values()) == 249
 
 
-def test_cli_optimize_resumes_after_kill_minus_9(tmp_path, short_scenario):
-    """kill -9 in the middle of `stsbio optimize`, then `--resume`: the history goes on with
-    a gap of at most one generation and the best is kept."""
-    import csv
+def _optimize_then_signal(cmd, cwd, out, ready, sig):
+    """Start `stsbio optimize` (``cmd``), wait until ``ready(status.json)``, send ``sig``;
+    returns the exit status.  cwd: not the checkout, so `-m stsbio` is the installed
+    package (with its shim)."""
     import os
-    import signal
     import subprocess
-    import sys
     import time
-    out = tmp_path / "run"
-    cmd = [sys.executable, "-m", "stsbio", "optimize", str(short_scenario), "--out", str(out),
-           "--serial", "--max-generations", "12", "--quiet"]
-    # cwd: not the checkout, so `-m stsbio` is the installed package (with its shim)
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=tmp_path)
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=cwd)
     try:
         deadline = time.monotonic() + 120
         while True:
             try:
-                if json.loads((out / "status.json").read_text())["generation"] >= 4:
+                if ready(json.loads((out / "status.json").read_text())):
                     break
             except (FileNotFoundError, json.JSONDecodeError, KeyError):
                 pass
             assert proc.poll() is None, proc.stderr.read().decode()
             assert time.monotonic() < deadline, "no progress"
             time.sleep(0.01)
-        os.kill(proc.pid, signal.SIGKILL)
-        proc.wait(10)
+        os.kill(proc.pid, sig)
+        return proc.wait(60)
     finally:
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+
+
+def test_cli_optimize_resumes_after_kill_minus_9(tmp_path, short_scenario):
+    """kill -9 in the middle of `stsbio optimize`, then `--resume`: the history goes on with
+    a gap of at most one generation and the best is kept."""
+    import csv
+    import signal
+    import subprocess
+    import sys
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "stsbio", "optimize", str(short_scenario), "--out", str(out),
+           "--serial", "--max-generations", "12", "--quiet"]
+    _optimize_then_signal(cmd, tmp_path, out, lambda st: st["generation"] >= 4, signal.SIGKILL)
     before = list(csv.DictReader(open(out / "history.csv")))
     best_before = min(float(r["best"]) for r in before)
     done = subprocess.run(cmd + ["--resume"], capture_output=True, text=True, timeout=300,
@@ -185,34 +192,16 @@ def test_cli_optimize_resumes_after_kill_minus_9(tmp_path, short_scenario):
 def test_cli_optimize_writes_the_newest_best_when_terminated(tmp_path, short_scenario):
     """SIGTERM (kill, pkill, a cluster's time limit) ends `stsbio optimize` cleanly: best.par
     and best_measures.json are the best so far, not the last one the 60 s throttle wrote."""
-    import os
     import signal
-    import subprocess
     import sys
-    import time
     from stsbio.control import ParameterSet
     out = tmp_path / "run"
     cmd = [sys.executable, "-m", "stsbio", "optimize", str(short_scenario), "--out", str(out),
            "--serial", "--max-generations", "200", "--quiet"]
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=tmp_path)
-    try:
-        deadline = time.monotonic() + 120
-        while True:   # until a best newer than generation 0's (which is written at once)
-            try:
-                st = json.loads((out / "status.json").read_text())
-                if st["best_generation"] >= 1 and st["generation"] >= st["best_generation"] + 1:
-                    break
-            except (FileNotFoundError, json.JSONDecodeError, KeyError):
-                pass
-            assert proc.poll() is None, proc.stderr.read().decode()
-            assert time.monotonic() < deadline, "no progress"
-            time.sleep(0.01)
-        os.kill(proc.pid, signal.SIGTERM)
-        assert proc.wait(60) == 128 + signal.SIGTERM
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
+    # until a best newer than generation 0's (which is written at once)
+    rc = _optimize_then_signal(cmd, tmp_path, out, lambda st: st["best_generation"] >= 1 and
+                               st["generation"] >= st["best_generation"] + 1, signal.SIGTERM)
+    assert rc == 128 + signal.SIGTERM
     st = json.loads((out / "status.json").read_text())
     written = json.loads((out / "best_measures.json").read_text())
     assert written["generation"] == st["best_generation"] >= 1

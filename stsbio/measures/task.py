@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..simulation.loop import ENDED_ON_PURPOSE
 from .base import Measure, RangePenalty, time_average
 
 __all__ = ["PelvisHeight", "Survival", "DofRange"]
@@ -39,7 +40,7 @@ class PelvisHeight(Measure):
         short = np.maximum(self.min_height - h, 0.0)
         w = (t >= self.start_time) & (t <= stop)
         reached = rec.end_time
-        failed = str(rec.status) not in ("completed", "terminated")
+        failed = str(rec.status) not in ENDED_ON_PURPOSE
         last = self.min_height if failed else float(short[-1])
         if reached < self.start_time:  # never got there: the last shortfall holds
             return last

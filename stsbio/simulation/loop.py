@@ -56,6 +56,10 @@ class SimulationStatus(str, enum.Enum):
         return self.value
 
 
+#: the statuses of a run that ended as asked (not by a numerical failure)
+ENDED_ON_PURPOSE = (SimulationStatus.COMPLETED, SimulationStatus.TERMINATED)
+
+
 @dataclass
 class SimulationResult:
     """What :func:`simulate` returns."""
@@ -72,7 +76,7 @@ class SimulationResult:
     @property
     def ok(self) -> bool:
         """True when the run completed or was terminated on purpose."""
-        return self.status in (SimulationStatus.COMPLETED, SimulationStatus.TERMINATED)
+        return self.status in ENDED_ON_PURPOSE
 
 
 class SimulationView:
