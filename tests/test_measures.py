@@ -132,6 +132,20 @@ def test_contact_force_leaves_out_excluded_geometries(model):
         ContactForce(pairs=["armrest_r"]).value(rec)
 
 
+def test_contact_force_min_bw_penalizes_a_hand_off_its_rest(model):
+    from stsbio.measures import ContactForce
+    t = np.linspace(0, 1, 101)
+    bw = make_rec(model, t).body_weight
+    hand = np.zeros((t.size, 3))
+    hand[t <= 0.5, 1] = 0.1 * bw                   # on the armrest the first half only
+    rec = make_rec(model, t, contact_detail={"armrest_r.wrist_r.chair_armrest_r": hand})
+    m = ContactForce(pairs=["armrest_r"], min_bw=0.05, max_bw=math.inf)
+    assert m.value(rec) == pytest.approx(0.5 * 0.05, rel=0.03)   # 0.05 short half the time
+    early = ContactForce(pairs=["armrest_r"], min_bw=0.05, max_bw=math.inf, stop_time=0.5)
+    assert early.value(rec) == pytest.approx(0.0, abs=1e-3)
+    assert ContactForce(pairs=["armrest_r"], min_bw=0.05, max_bw=0.08).value(rec) > m.value(rec)
+
+
 def test_threshold_zeroes_small_values():
     m = DofRange(dof="x", weight=2.0, threshold=0.5)
     assert m.score(0.4) == 0.0 and m.score(0.6) == pytest.approx(1.2)

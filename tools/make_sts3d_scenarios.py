@@ -40,6 +40,18 @@ CONTROLLER = {"AC": {"states": ["P1", "P2", "P3"], "init": "init/AC_three_state_
               **{s: {"states": ["P1", "P2", "P3"], "init": "init/AC_normal_stage22_best.par"}
                  for s in ("AS", "AP")},
               "TP": {"states": ["P1", "P2", "P3"], "init": "init/AS_normal_stage2_best.par"}}
+#: AP starts from TP's solution (hands already on a support): from the AC rise and AS
+#: stage 2 its hands slid off the armrests within 0.06 s (about 0.04 BW on each) and it was
+#: still seated at 1.5 s, so every candidate ended at the fall test with nearly equal scores.
+CONTROLLER["AP"] = {"states": ["P1", "P2", "P3"], "init": "results/TP_normal/best.par"}
+#: AP's hands stay on the armrests until seat-off: at least 0.05 BW on each (the report's
+#: "uses the hands"), time-averaged shortfall per BW over 0-1.2 s (0.04 BW short throughout
+#: costs 12 per arm).  As the thesis's arm range measures (3.5), a help to find solutions.
+AP_ON_ARMRESTS = [{"type": "ContactForce", "name": f"hand_on_armrest_{s}",
+                   "pairs": [f"armrest_{s}"], "min_bw": 0.05, "max_bw": math.inf,
+                   "stop_time": 1.2, "weight": 300.0} for s in "rl"]
+#: AP rises later than TP at first: a fall test from 1.5 s ended its warm starts seated
+AP_FALL_AFTER = 2.0  # s
 #: AC's crossed forearms, and AS's swinging arms, must not lean on the thighs: AC's stage 19
 #: best pushed 0.6 BW with its left forearm at seat-off, AS's stage 2 0.29 BW per arm
 #: (counted as push-off by the report).  The peak above 0.02 BW, per BW (averaged at
@@ -56,19 +68,26 @@ NO_PUSH = {"type": "ContactForce", "name": "arms_on_legs",
 #: Stage 3 showed why AS's forearms met the thighs: from the AC rise, the humeri rotated in
 #: 70-90 deg, folding the forearms across the belly (AC's habit); so the humerus rotation is
 #: kept within 30 deg of AS's seated 0 (its seated pose, thesis 3.3) too (weight 0.02 per
-#: deg^2: 53 per arm for stage 3's best).
+#: deg^2: 53 per arm for stage 3's best).  Stage 4 (214 generations) still rotated them in
+#: 50-66 deg (10 per arm) and touched the opposite thigh with 0.137 BW per arm (20), a
+#: small share of its fitness (136); stage 5 weighs both 5 and 3 times more
+#: (AS_ROT_WEIGHT, AS_NO_PUSH_WEIGHT).
+AS_ROT_WEIGHT = 0.1
+AS_NO_PUSH_WEIGHT = 300.0
 AS_SWING = [m for s in "rl" for m in (
     {"type": "DofRange", "name": f"arm_swing_{s}", "dof": f"arm_flex_{s}", "min_deg": 20.0,
      "start_time": 0.7, "stop_time": 1.3, "weight": 0.2},
     {"type": "DofRange", "name": f"arm_rot_{s}_range", "dof": f"arm_rot_{s}",
-     "min_deg": -30.0, "max_deg": 30.0, "weight": 0.02})]
+     "min_deg": -30.0, "max_deg": 30.0, "weight": AS_ROT_WEIGHT})]
 LOW_FALL_AFTER = 2.0  # s
 #: knee unloading (thesis 3.6: "an additional penalty measure ... to penalize knee joint
 #: load"; its form is not given): the peak above 3 BW, squared.  Time-averaged (weight 10)
 #: it cost 19 for TP_normal's rise and, in 40 generations of TP_unloaded, lowered the peak
-#: only from 8.24 to 7.75 BW (-6 %): the load is above 3 BW only around seat-off.
+#: only from 8.24 to 7.75 BW (-6 %): the load is above 3 BW only around seat-off.  On the
+#: peak at weight 2 per knee (83 of 171 for TP_unloaded run 1's best), 75 generations
+#: lowered it to 7.56 BW (-8 %); run 2, from run 1's best, weighs it 5 times more.
 KNEE_LOAD = {"type": "JointLoad", "name": "knee_load", "joints": ["knee_r", "knee_l"],
-             "max_bw": 3.0, "squared_penalty": 1.0, "aggregate": "max", "weight": 2.0}
+             "max_bw": 3.0, "squared_penalty": 1.0, "aggregate": "max", "weight": 10.0}
 
 
 def scenario(base, strategy: str, condition: str):
@@ -85,8 +104,12 @@ def scenario(base, strategy: str, condition: str):
                                  "max_deg": round(a + AC_ARM_HALF_RANGE_DEG, 1)})
     if strategy == "AS":
         measures += [dict(m) for m in AS_SWING]
-    if strategy in ("AC", "AS"):
+    if strategy == "AC":
         measures.append(dict(NO_PUSH))
+    if strategy == "AP":
+        measures += [dict(m) for m in AP_ON_ARMRESTS]
+    if strategy == "AS":
+        measures.append(dict(NO_PUSH, weight=AS_NO_PUSH_WEIGHT))
     if condition == "unloaded":
         measures.append(dict(KNEE_LOAD))
     controller = dict(CONTROLLER.get(strategy, {}))
@@ -99,6 +122,8 @@ def scenario(base, strategy: str, condition: str):
         # score (TP_low's first run: 71 generations at 305-355, no gradient towards rising).
         # From 2.0 s, late rises are scored by how far below the height target they are.
         sim = {"fall_after": LOW_FALL_AFTER}
+    if strategy == "AP":
+        sim = {"fall_after": max(AP_FALL_AFTER, sim.get("fall_after", 0.0))}
     return base.with_changes(name=f"{strategy}_{condition}", chair={"seat": seat},
                              simulation=sim,
                              pose={"strategy": strategy, "seat": seat},

@@ -93,15 +93,18 @@ class GroundReactionForce(Measure):
 
 @dataclass
 class ContactForce(Measure):
-    """The magnitude (BW) of the summed force of some contact pairs kept below ``max_bw``:
-    the time-average (or ``aggregate = "max"``, the largest) range penalty.  ``pairs``: the
+    """The magnitude (BW) of the summed force of some contact pairs kept below ``max_bw``
+    (and, with ``min_bw``, above it): the time-average (or ``aggregate = "max"``, the
+    largest) range penalty.  ``pairs``: the
     contact forces' names (``arm_body_r``); ``exclude``: environment geometries whose
     contacts do not count (``torso``: crossed arms resting on the chest).  For AC, whose crossed forearms
-    must not lean on the thighs."""
+    must not lean on the thighs; ``min_bw`` for AP, whose hands must stay on the armrests
+    (``max_bw = inf`` then leaves the force unbounded above)."""
 
     pairs: tuple = ()
     exclude: tuple = ()
     max_bw: float = 0.0
+    min_bw: float = -math.inf
     abs_penalty: float = 1.0
     squared_penalty: float = 0.0
     aggregate: str = "mean"
@@ -128,7 +131,7 @@ class ContactForce(Measure):
 
     def value(self, rec) -> float:
         w = self._window(rec)
-        pen = RangePenalty(max=self.max_bw, abs_penalty=self.abs_penalty,
+        pen = RangePenalty(min=self.min_bw, max=self.max_bw, abs_penalty=self.abs_penalty,
                            squared_penalty=self.squared_penalty)
         return aggregate(rec.t[w], pen(self.force_bw(rec)[w]), self.aggregate)
 
