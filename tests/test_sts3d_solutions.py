@@ -26,3 +26,22 @@ def test_shipped_solution_replays_and_passes(key):
             "peak vertical GRF"} <= names
     failed = [(c.name, c.value) for c in checks if c.passed is False]
     assert not failed, failed
+
+
+def test_ap_uses_the_hands_only_on_the_armrests():
+    """AP stage 1's best (curriculum) stands with its hands off the armrests from 0.1 s on
+    and its forearms on the thighs: push-off on the legs, none on the armrests.  AP's
+    "uses the hands" reads the armrests alone, so it fails."""
+    from pathlib import Path
+    from stsbio.study.replay import Solution
+    here = Path(__file__).resolve().parents[1] / "studies" / "sts3d"
+    run = here / "curriculum" / "runs" / "AP_normal_stage1"
+    study = load_study("sts3d")
+    cond = next(c for c in study.conditions if c.key == "AP_normal")
+    a = analyze(replay(cond, Solution(run, run / "scenario.toml",
+                                      here / "init" / "AP_normal_stage1_best.par")))
+    m = a.metrics
+    assert min(m["peak_push_off_r_bw"], m["peak_push_off_l_bw"]) >= 0.05
+    assert max(m["peak_armrest_r_bw"], m["peak_armrest_l_bw"]) < 0.05
+    hands = next(c for c in solution_checks(a) if c.name == "uses the hands")
+    assert hands.passed is False and "armrests" in hands.requirement

@@ -47,9 +47,13 @@ CONTROLLER["AP"] = {"states": ["P1", "P2", "P3"], "init": "results/TP_normal/bes
 #: AP's hands stay on the armrests until seat-off: at least 0.05 BW on each (the report's
 #: "uses the hands"), time-averaged shortfall per BW over 0-1.2 s (0.04 BW short throughout
 #: costs 12 per arm).  As the thesis's arm range measures (3.5), a help to find solutions.
+#: Stage 1 (weight 300) stood by generation 10 but with its hands off the armrests from
+#: 0.1 s on (15 per arm) and its forearms on the thighs instead; stage 2 weighs it 10 times
+#: more (AP_ON_ARMRESTS_WEIGHT).
+AP_ON_ARMRESTS_WEIGHT = 3000.0
 AP_ON_ARMRESTS = [{"type": "ContactForce", "name": f"hand_on_armrest_{s}",
                    "pairs": [f"armrest_{s}"], "min_bw": 0.05, "max_bw": math.inf,
-                   "stop_time": 1.2, "weight": 300.0} for s in "rl"]
+                   "stop_time": 1.2, "weight": AP_ON_ARMRESTS_WEIGHT} for s in "rl"]
 #: AP rises later than TP at first: a fall test from 1.5 s ended its warm starts seated
 AP_FALL_AFTER = 2.0  # s
 #: AC's crossed forearms, and AS's swinging arms, must not lean on the thighs: AC's stage 19

@@ -123,8 +123,11 @@ def solution_checks(a) -> list:
     s = rp.condition.strategy
     names = list(model.coordinate_names)
     if s in ("AP", "TP"):
-        r, l = m["peak_push_off_r_bw"], m["peak_push_off_l_bw"]
-        out.append(Check("uses the hands", f"peak push-off >= {PUSH_OFF_MIN} BW per arm",
+        # AP pushes off the armrests; TP off the thighs (its chair has no armrests)
+        key, where = (("peak_armrest", "on the armrests") if s == "AP"
+                      else ("peak_push_off", "push-off"))
+        r, l = m[f"{key}_r_bw"], m[f"{key}_l_bw"]
+        out.append(Check("uses the hands", f"peak {where} >= {PUSH_OFF_MIN} BW per arm",
                          bool(min(r, l) >= PUSH_OFF_MIN), f"right {r:.3f}, left {l:.3f} BW"))
     elif s == "AS":
         gains = []
