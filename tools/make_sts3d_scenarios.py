@@ -76,11 +76,21 @@ NO_PUSH = {"type": "ContactForce", "name": "arms_on_legs",
 #: 50-66 deg (10 per arm) and touched the opposite thigh with 0.137 BW per arm (20), a
 #: small share of its fitness (136); stage 5 weighs both 5 and 3 times more
 #: (AS_ROT_WEIGHT, AS_NO_PUSH_WEIGHT).
+#: Stage 5 (50 generations) was no better, and with the arm muscles passive the forearms
+#: drop onto the thighs: arms held at 90 deg elbows over the lap reach the thighs in the
+#: lean.  Stage 6 asks for the swing of the experiments instead (thesis Figure 3: the
+#: shoulders flex forward through the lean): arm_flex >= 40 deg with the elbows opened to
+#: <= 45 deg over the lean and seat-off (AS_SWING_DEG, AS_REACH_ELBOW_DEG), which puts the
+#: hands ahead of the knees, clear of the thighs.
 AS_ROT_WEIGHT = 0.1
 AS_NO_PUSH_WEIGHT = 300.0
+AS_SWING_DEG = 40.0
+AS_REACH_ELBOW_DEG = 45.0
 AS_SWING = [m for s in "rl" for m in (
-    {"type": "DofRange", "name": f"arm_swing_{s}", "dof": f"arm_flex_{s}", "min_deg": 20.0,
-     "start_time": 0.7, "stop_time": 1.3, "weight": 0.2},
+    {"type": "DofRange", "name": f"arm_swing_{s}", "dof": f"arm_flex_{s}",
+     "min_deg": AS_SWING_DEG, "start_time": 0.6, "stop_time": 1.3, "weight": 0.2},
+    {"type": "DofRange", "name": f"arm_reach_{s}", "dof": f"elbow_flex_{s}",
+     "max_deg": AS_REACH_ELBOW_DEG, "start_time": 0.6, "stop_time": 1.3, "weight": 0.1},
     {"type": "DofRange", "name": f"arm_rot_{s}_range", "dof": f"arm_rot_{s}",
      "min_deg": -30.0, "max_deg": 30.0, "weight": AS_ROT_WEIGHT})]
 LOW_FALL_AFTER = 2.0  # s
