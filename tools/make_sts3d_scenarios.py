@@ -144,15 +144,31 @@ def scenario(base, strategy: str, condition: str):
                              controller=controller, measures=measures)
 
 
+#: arm-search stages (stages/<S>_normal_arms.toml): the normal scenario, but the search
+#: stds come from the init .par, whose arm parameters tools/make_arm_search_init.py widens
+ARM_SEARCH = ("AS", "AP")
+
+
+def arm_search(normal, strategy: str):
+    return normal.with_changes(name=f"{strategy}_normal_arms", controller={
+        "use_init_std": True, "init": f"../init/{strategy}_normal_arms.par"})
+
+
 def main() -> None:
     base = load_scenario(HERE / "base.toml")
+    head = ("# {}: written by tools/make_sts3d_scenarios.py from base.toml; "
+            "edit those, not this file.\n")
     for s in STRATEGIES:
         for c in CONDITIONS:
             sc = scenario(base, s, c)
-            head = (f"# {sc.name}: written by tools/make_sts3d_scenarios.py from base.toml; "
-                    "edit those, not this file.\n")
-            (HERE / f"{sc.name}.toml").write_text(head + sc.to_toml())
+            (HERE / f"{sc.name}.toml").write_text(head.format(sc.name) + sc.to_toml())
             print(HERE / f"{sc.name}.toml")
+            if c == "normal" and s in ARM_SEARCH:
+                arms = arm_search(sc, s)
+                out = HERE / "stages" / f"{arms.name}.toml"
+                out.parent.mkdir(exist_ok=True)
+                out.write_text(head.format(arms.name) + arms.to_toml())
+                print(out)
 
 
 if __name__ == "__main__":

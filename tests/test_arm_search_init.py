@@ -1,0 +1,41 @@
+"""tools/make_arm_search_init.py: a warm start whose arm parameters search wider."""
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+
+from stsbio.control import ParameterSet
+from stsbio.scenario import load_scenario
+from stsbio.scenario.setup import build
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _tool():
+    spec = importlib.util.spec_from_file_location("make_arm_search_init",
+                                                  ROOT / "tools" / "make_arm_search_init.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_arm_parameters_get_the_wide_std_and_the_rest_keep_the_template(tmp_path):
+    tool = _tool()
+    scenario = load_scenario(ROOT / "studies" / "sts3d" / "stages" / "AP_normal_arms.toml")
+    best_par = ROOT / "studies" / "sts3d" / "init" / "AP_normal_stage1_best.par"
+    best = ParameterSet.read_par(best_par)
+    out = tmp_path / "arms.par"
+    tool.main([str(scenario.source), str(best_par), str(out), "--arm-std", "0.2"])
+    par = ParameterSet.read_par(out)
+    arm = np.array([bool(tool.ARM_PARAMETER.match(n)) for n in par.names])
+    assert 600 < arm.sum() < len(par.names) - 300          # 14 arm muscles of 26 per side
+    assert np.all(par.std[arm] == 0.2)
+    template = build(scenario).template
+    assert list(template.names) == list(par.names)
+    np.testing.assert_array_equal(par.std[~arm], template.std[~arm])
+    for name in ("P1.VAS.C0", "P2.DEL1.C0", "P1.LATD-pelvis_tilt.KP"):
+        assert par[name] == best[name]
+        assert par.mean[par.names.index(name)] == best[name]
+    assert tool.ARM_PARAMETER.match("P2.TRIL.KL") and not tool.ARM_PARAMETER.match("P2.VAS-HAM.KL")
