@@ -94,6 +94,14 @@ AS_SWING = [m for s in "rl" for m in (
     {"type": "DofRange", "name": f"arm_rot_{s}_range", "dof": f"arm_rot_{s}",
      "min_deg": -30.0, "max_deg": 30.0, "weight": AS_ROT_WEIGHT})]
 LOW_FALL_AFTER = 2.0  # s
+#: the low seat's lean: TP_low runs 1-2 (189 generations) bent the lumbar spine to -78 deg
+#: but tilted the pelvis back (25 -> 34 deg) instead of forward, hips held at 51-58 deg, and
+#: fell backwards off a late knee extension.  TP_normal's solution tilts the pelvis from 30
+#: to -25 deg through the lean; so low-seat scenarios ask for a forward pelvis over the lean
+#: and seat-off (pelvis_tilt <= 0 deg over 0.7-1.3 s, per deg^2, averaged), a range measure
+#: of the kind the thesis used "to increase the speed of finding solutions" (3.5).
+LOW_LEAN = {"type": "DofRange", "name": "low_seat_lean", "dof": "pelvis_tilt",
+            "max_deg": 0.0, "start_time": 0.7, "stop_time": 1.3, "weight": 0.1}
 #: knee unloading (thesis 3.6: "an additional penalty measure ... to penalize knee joint
 #: load"; its form is not given): the peak above 3 BW, squared.  Time-averaged (weight 10)
 #: it cost 19 for TP_normal's rise and, in 40 generations of TP_unloaded, lowered the peak
@@ -136,6 +144,7 @@ def scenario(base, strategy: str, condition: str):
         # score (TP_low's first run: 71 generations at 305-355, no gradient towards rising).
         # From 2.0 s, late rises are scored by how far below the height target they are.
         sim = {"fall_after": LOW_FALL_AFTER}
+        measures.append(dict(LOW_LEAN))
     if strategy == "AP":
         sim = {"fall_after": max(AP_FALL_AFTER, sim.get("fall_after", 0.0))}
     return base.with_changes(name=f"{strategy}_{condition}", chair={"seat": seat},
