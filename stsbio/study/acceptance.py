@@ -160,23 +160,32 @@ def solution_checks(a) -> list:
     return out
 
 
-def study_checks(analyses: dict, strategies) -> list:
-    """Adaptation checks across conditions; ``analyses``: ``"AP_low"`` -> Analysis."""
+def study_checks(analyses: dict, strategies, failed: Optional[dict] = None) -> list:
+    """Adaptation checks across conditions; ``analyses``: ``"AP_low"`` -> Analysis.
+    ``failed``: ``"AP_low"`` -> the names of its failed checks; a condition with any is no
+    solution, and the checks that need it are not judged (n/a, saying why)."""
+    failed = failed or {}
+
     def metric(s, c, k):
         a = analyses.get(f"{s}_{c}")
-        return a.metrics[k] if a is not None else None
+        return a.metrics[k] if a is not None and not failed.get(f"{s}_{c}") else None
+
+    def missing(s, *conds):
+        bad = [f"{s}_{c} fails {', '.join(failed[f'{s}_{c}'])}" for c in conds
+               if f"{s}_{c}" in analyses and failed.get(f"{s}_{c}")]
+        return "needs both solutions" + (f" ({'; '.join(bad)})" if bad else "")
     out = []
     for s in strategies:
         n, lo = metric(s, "normal", "metabolic_energy_J"), metric(s, "low", "metabolic_energy_J")
         out.append(Check(f"{s}: low seat costs more", "metabolic energy low > normal",
                          None if n is None or lo is None else bool(lo > n),
-                         "needs both solutions" if n is None or lo is None
+                         missing(s, "normal", "low") if n is None or lo is None
                          else f"{n:.0f} -> {lo:.0f} J ({100 * (lo - n) / n:+.0f} %)"))
         n, u = metric(s, "normal", "peak_knee_load_bw"), metric(s, "unloaded", "peak_knee_load_bw")
         out.append(Check(f"{s}: unloading lowers the knee load",
                          f"peak knee load unloaded <= {1 - KNEE_UNLOAD:.0%} of normal",
                          None if n is None or u is None else bool(u <= (1 - KNEE_UNLOAD) * n),
-                         "needs both solutions" if n is None or u is None
+                         missing(s, "normal", "unloaded") if n is None or u is None
                          else f"{n:.2f} -> {u:.2f} BW ({100 * (u - n) / n:+.0f} %)"))
     loads = {s: metric(s, "normal", "peak_knee_load_bw") for s in strategies}
     if "AP" in strategies:

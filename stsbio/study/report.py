@@ -211,7 +211,8 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     if analyses:
         figures.figure7(analyses, study.strategies, out / "figures" / "figure7.png")
         figs["figure7"] = "figures/figure7.png"
-    across = study_checks(analyses, study.strategies)
+    across = study_checks(analyses, study.strategies,
+                          {k: [x.name for x in xs if x.passed is False] for k, xs in checks.items()})
     frame = table3_frame(study, analyses, states)
     write_table3(frame, out / "table3.csv")
     atomic_write_text(out / "table3.md", table3_markdown(frame))

@@ -1,0 +1,27 @@
+"""Adaptation checks across conditions judge solutions only."""
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+from stsbio.study.acceptance import study_checks
+
+
+def _a(energy, knee):
+    return SimpleNamespace(metrics={"metabolic_energy_J": energy, "peak_knee_load_bw": knee})
+
+
+def test_a_replayed_run_that_fails_a_check_is_not_judged():
+    analyses = {"TP_normal": _a(1400.0, 8.2), "TP_unloaded": _a(1420.0, 6.5),
+                "TP_low": _a(1700.0, 8.0), "AS_normal": _a(1440.0, 8.2),
+                "AS_unloaded": _a(1400.0, 7.3)}
+    failed = {"AS_unloaded": ["stands upright"], "TP_low": []}
+    got = {c.name: c for c in study_checks(analyses, ("AS", "TP"), failed)}
+    assert got["TP: unloading lowers the knee load"].passed is True
+    assert got["TP: low seat costs more"].passed is True
+    assert "+21 %" in got["TP: low seat costs more"].value
+    as_knee = got["AS: unloading lowers the knee load"]
+    assert as_knee.passed is None and "AS_unloaded fails stands upright" in as_knee.value
+    assert got["AS: low seat costs more"].passed is None
+    # without the failures it would have been judged, and failed (-11 %)
+    plain = {c.name: c for c in study_checks(analyses, ("AS", "TP"))}
+    assert plain["AS: unloading lowers the knee load"].passed is False
