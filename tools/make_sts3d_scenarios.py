@@ -1,15 +1,19 @@
-"""Write the 3-D study's 12 scenarios (4 strategies x 3 conditions) from studies/sts3d/base.toml.
+"""Write the 3-D study's 12 scenarios (4 strategies x 3 conditions) from studies/sts3d/base.toml,
+and the arm-search stage scenarios (stages/AS_normal_arms.toml, stages/AP_normal_arms.toml).
 
     python tools/make_sts3d_scenarios.py
 
-Conditions (thesis 3.6): ``normal`` seat; ``low`` seat (10 cm lower, its own seated pose);
-``unloaded`` knees (normal seat plus a knee joint load penalty: |F|/BW above 3 BW, squared,
-weight 10, as the H1120 knee-unloading scenarios of the same study group).  Strategies
-(3.3): AC keeps the arms crossed with extra arm range measures (+-15 deg around the seated
-AC angles); AS, AP, TP have no arm ranges.  As in the thesis, the low-seat and unloaded
-runs warm-start from the normal-seat solution of their strategy (``init =
-results/<S>_normal/best.par``), so run the normal ones first (``stsbio study --optimize``
-does that).
+Conditions (thesis 3.6): ``normal`` seat; ``low`` seat (10 cm lower, its own seated pose,
+a fall test from 2.0 s and a forward-pelvis lean range); ``unloaded`` knees (normal seat
+plus a knee joint load penalty on the peak: |F|/BW above 3 BW, squared, KNEE_LOAD).
+Strategies (3.3): AC keeps the arms crossed with arm range measures (within 10 deg of the
+seated AC angles; the report accepts 15) and must not lean on the legs; AS swings the
+arms forward (shoulder-flexion, elbow and humerus-rotation ranges) without touching the
+legs; AP keeps its hands on the armrests until seat-off; TP has no arm measures.  Each
+constant below says which run taught it (studies/sts3d/curriculum/runs/README.md).  As in
+the thesis, the low-seat and unloaded runs warm-start from the normal-seat solution of
+their strategy (``init = results/<S>_normal/best.par``), so run the normal ones first
+(``stsbio study --optimize`` does that).
 """
 from __future__ import annotations
 
