@@ -95,11 +95,11 @@ class GroundReactionForce(Measure):
 class ContactForce(Measure):
     """The magnitude (BW) of the summed force of some contact pairs kept below ``max_bw``
     (and, with ``min_bw``, above it): the time-average (or ``aggregate = "max"``, the
-    largest) range penalty.  ``pairs``: the
-    contact forces' names (``arm_body_r``); ``exclude``: environment geometries whose
-    contacts do not count (``torso``: crossed arms resting on the chest).  For AC, whose crossed forearms
-    must not lean on the thighs; ``min_bw`` for AP, whose hands must stay on the armrests
-    (``max_bw = inf`` then leaves the force unbounded above)."""
+    largest) range penalty.  ``pairs``: the contact forces' names (``arm_body_r``);
+    ``exclude``: environment geometries whose contacts do not count (``torso``: crossed arms
+    resting on the chest).  ``max_bw`` for AC and AS, whose forearms must not lean on the
+    thighs; ``min_bw`` for AP, whose hands must stay on the armrests (with ``max_bw = inf``,
+    the force is unbounded above)."""
 
     pairs: tuple = ()
     exclude: tuple = ()
