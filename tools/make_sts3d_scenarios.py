@@ -40,14 +40,12 @@ AC_ARM_WEIGHT = 2.0
 #: 2.1 s (stage 15's: 2.5 s, 2.3 s; the stage 7 controller fell at 1.9-2.2 s in all three);
 #: AP falls at 1.5 s with either (stage 15's until 1.6 s).
 #: TP starts from AS stage 2's rise instead: it stands until 2.5 s on TP (curriculum/runs).
-CONTROLLER = {"AC": {"states": ["P1", "P2", "P3"], "init": "init/AC_three_state_calm.par"},
-              **{s: {"states": ["P1", "P2", "P3"], "init": "init/AC_normal_stage22_best.par"}
-                 for s in ("AS", "AP")},
-              "TP": {"states": ["P1", "P2", "P3"], "init": "init/AS_normal_stage2_best.par"}}
 #: AP starts from TP's solution (hands already on a support): from the AC rise and AS
 #: stage 2 its hands slid off the armrests within 0.06 s (about 0.04 BW on each) and it was
 #: still seated at 1.5 s, so every candidate ended at the fall test with nearly equal scores.
-CONTROLLER["AP"] = {"states": ["P1", "P2", "P3"], "init": "results/TP_normal/best.par"}
+CONTROLLER = {s: {"states": ["P1", "P2", "P3"], "init": init} for s, init in (
+    ("AC", "init/AC_three_state_calm.par"), ("AS", "init/AC_normal_stage22_best.par"),
+    ("AP", "results/TP_normal/best.par"), ("TP", "init/AS_normal_stage2_best.par"))}
 #: AP's hands stay on the armrests until seat-off: at least 0.05 BW on each (the report's
 #: "uses the hands"), time-averaged shortfall per BW over 0-1.2 s (0.04 BW short throughout
 #: costs 12 per arm).  As the thesis's arm range measures (3.5), a help to find solutions.

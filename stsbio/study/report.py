@@ -169,7 +169,7 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     for sub in ("kinematics", "motion", "opensim", "figures"):
         (out / sub).mkdir(parents=True, exist_ok=True)
     wall0 = time.perf_counter()
-    analyses, states, checks, figs = {}, {}, {}, {}
+    analyses, states, checks, failed, figs = {}, {}, {}, {}, {}
     for c in study.conditions:
         sol = find_solution(c.solution)
         if sol is None:
@@ -193,7 +193,7 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
         if animation:
             write_gif(a, out / "motion" / f"{c.key}.gif", fps=fps, skeleton=sk)
             figs[f"{c.key}.gif"] = f"motion/{c.key}.gif"
-        fails = [k.name for k in checks[c.key] if k.passed is False]
+        fails = failed[c.key] = [k.name for k in checks[c.key] if k.passed is False]
         if any(f in fails for f in NOT_A_SOLUTION):
             # a fallen run, or one off its strategy, is shown and said to be no solution
             states[c.key] = (f"{REPLAYED}, not a solution (fails: "
@@ -211,8 +211,7 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     if analyses:
         figures.figure7(analyses, study.strategies, out / "figures" / "figure7.png")
         figs["figure7"] = "figures/figure7.png"
-    across = study_checks(analyses, study.strategies,
-                          {k: [x.name for x in xs if x.passed is False] for k, xs in checks.items()})
+    across = study_checks(analyses, study.strategies, failed)
     frame = table3_frame(study, analyses, states)
     write_table3(frame, out / "table3.csv")
     atomic_write_text(out / "table3.md", table3_markdown(frame))
