@@ -1,5 +1,5 @@
 """Write the 3-D study's 12 scenarios (4 strategies x 3 conditions) from studies/sts3d/base.toml,
-and the arm-search stage scenarios (stages/AS_normal_arms.toml, stages/AP_normal_arms.toml).
+and the arm-search stage scenarios (stages/<S>_normal_arms.toml for AC, AS and AP).
 
     python tools/make_sts3d_scenarios.py
 
@@ -157,7 +157,7 @@ def scenario(base, strategy: str, condition: str):
 
 #: arm-search stages (stages/<S>_normal_arms.toml): the normal scenario, but the search
 #: stds come from the init .par, whose arm parameters tools/make_arm_search_init.py widens
-ARM_SEARCH = ("AS", "AP")
+ARM_SEARCH = ("AC", "AS", "AP")
 
 
 def arm_search(normal, strategy: str):
