@@ -79,7 +79,10 @@ def test_table3_matches_replayed_measures(planar_report):
         assert col in t3.columns
     row = t3.iloc[0]
     a = rep["analyses"][study.conditions[0].key]
-    assert row.solution == "replayed"
+    # the planar solution is replayed; it fails some 3-D study checks, which Table 3 names
+    fails = [k.name for k in rep["checks"][study.conditions[0].key] if k.passed is False]
+    assert row.solution == ("replayed" if not fails else
+                            f"replayed, not a solution (fails: {', '.join(fails)})")
     # the energy is Wang2012 (basal included) over the STS motion (thesis 3.6); over the
     # whole simulation it is the scenario's own Wang2012 measure
     ev = a.replay.evaluation

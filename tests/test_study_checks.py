@@ -25,3 +25,13 @@ def test_a_replayed_run_that_fails_a_check_is_not_judged():
     # without the failures it would have been judged, and failed (-11 %)
     plain = {c.name: c for c in study_checks(analyses, ("AS", "TP"))}
     assert plain["AS: unloading lowers the knee load"].passed is False
+
+
+def test_a_run_failing_any_check_is_not_a_solution_in_table3():
+    from stsbio.study.report import REPLAYED, solution_state
+    assert solution_state([]) == REPLAYED
+    # a rise that stands but overshoots the GRF range is no solution, in Table 3 as in the
+    # adaptation checks (study_checks drops any condition with failed checks)
+    state = solution_state(["peak vertical GRF"])
+    assert state.startswith(f"{REPLAYED}, not a solution")
+    assert "peak vertical GRF" in state

@@ -37,11 +37,15 @@ __all__ = ["write_study_report", "StudyReport", "NOT_OPTIMIZED"]
 
 NOT_OPTIMIZED = "not optimized yet"
 REPLAYED = "replayed"
-#: checks without which a replayed run is not a solution (it is shown as such): it must
-#: stand, and do what its strategy says (a rise that leans its "swinging" arms on the thighs
-#: is a thigh push-off, not an arm swing)
-NOT_A_SOLUTION = ("stands", "no fall", "stays on the chair", "keeps the arms crossed",
-                  "does not push off", "flexes the shoulders", "uses the hands")
+#: a replayed run is a solution only if it passes every per-solution check (it must stand,
+#: do what its strategy says, and keep its GRF and energy in range); one that does not is
+#: shown, labelled with what it fails, in Table 3 and left out of the adaptation checks
+NOT_A_SOLUTION = "not a solution"
+
+
+def solution_state(fails) -> str:
+    """Table 3's word on a replayed run, given the names of the checks it fails."""
+    return f"{REPLAYED}, {NOT_A_SOLUTION} (fails: {', '.join(fails)})" if fails else REPLAYED
 
 
 class StudyReport(dict):
@@ -194,10 +198,7 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
             write_gif(a, out / "motion" / f"{c.key}.gif", fps=fps, skeleton=sk)
             figs[f"{c.key}.gif"] = f"motion/{c.key}.gif"
         fails = failed[c.key] = [k.name for k in checks[c.key] if k.passed is False]
-        if any(f in fails for f in NOT_A_SOLUTION):
-            # a fallen run, or one off its strategy, is shown and said to be no solution
-            states[c.key] = (f"{REPLAYED}, not a solution (fails: "
-                             f"{', '.join(f for f in fails if f in NOT_A_SOLUTION)})")
+        states[c.key] = solution_state(fails)
         say(f"{c.key}: replayed {sol.par.name} in {time.perf_counter() - t0:.1f} s; "
             + (f"FAILS {', '.join(fails)}" if fails else "all checks pass"))
     for s in study.strategies:
