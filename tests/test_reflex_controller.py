@@ -361,3 +361,10 @@ def test_h1120_names_match_the_real_scone_par_file():
     ctrl = ReflexController(lay, template)
     e, _ = ctrl.update(0.0, *Sensors(lay).args())
     assert np.all((e >= 0.01) & (e <= 1))
+
+
+def test_limb_group_lists_are_table1s_rows():
+    from stsbio.control.pathways import LOWER_LIMB_GROUPS, UPPER_LIMB_GROUPS
+    assert LOWER_LIMB_GROUPS + UPPER_LIMB_GROUPS == tuple(GROUPS_3D)
+    assert len(LOWER_LIMB_GROUPS) == 12 and len(UPPER_LIMB_GROUPS) == 14
+    assert UPPER_LIMB_GROUPS[0] == "CORB" and "VAS" in LOWER_LIMB_GROUPS

@@ -18,12 +18,12 @@ import argparse
 import re
 
 from stsbio.control import ParameterSet
-from stsbio.control.pathways import THESIS_TABLE1
+from stsbio.control.pathways import UPPER_LIMB_GROUPS
 from stsbio.scenario import load_scenario
 from stsbio.scenario.setup import build
 
 #: the arm muscles of MCFB1: the upper-limb groups of thesis Table 1
-ARM_MUSCLES = tuple(row.group for row in THESIS_TABLE1 if row.limb == "upper")
+ARM_MUSCLES = UPPER_LIMB_GROUPS
 ARM_PARAMETER = re.compile(rf"^P\d+\.({'|'.join(ARM_MUSCLES)})[.-]")
 
 

@@ -23,12 +23,12 @@ from pathlib import Path
 import numpy as np
 
 from stsbio.control import ParameterSet
+from stsbio.control.pathways import UPPER_LIMB_GROUPS
 from stsbio.control.scone_par import rename_scone_parameters
 from stsbio.scenario import from_dict
 from stsbio.scenario.setup import build
 
-ARM = ("CORB", "TRIL", "TRILH", "BICL", "BICB", "BRACH", "DEL1", "DEL2", "DEL3", "LATD",
-       "PECM1", "PECM2", "TERM", "SUPR")
+ARM = UPPER_LIMB_GROUPS
 SCENARIO = {"name": "init", "model": {"file": "MCFB1"},
             "controller": {"gains": "thesis", "symmetric": False, "motor_feedback": "body"},
             "measures": [{"type": "Survival"}]}

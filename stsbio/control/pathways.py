@@ -88,6 +88,11 @@ THESIS_TABLE1: tuple[GroupPathways, ...] = (
     _row("SUPR", "upper", 10, ["PECM1", "PECM2", "DEL1", "DEL3", "LATD"], 10, 40),
 )
 
+#: the upper-limb (arm) muscle groups of Table 1, in its order
+UPPER_LIMB_GROUPS: tuple[str, ...] = tuple(r.group for r in THESIS_TABLE1 if r.limb == "upper")
+#: the lower-limb groups of Table 1, in its order
+LOWER_LIMB_GROUPS: tuple[str, ...] = tuple(r.group for r in THESIS_TABLE1 if r.limb == "lower")
+
 # Torque-driven torso joints (Table 1 "Lumbar" and "Thoracic" rows), ms.
 TORSO_DELAYS_MS: Mapping[str, int] = MappingProxyType({"lumbar": 35, "thoracic": 30})
 

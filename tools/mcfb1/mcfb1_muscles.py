@@ -13,6 +13,8 @@ lo, hi) makes a ConditionalPathPoint (active for lo <= q <= hi, rad).
 """
 from __future__ import annotations
 
+from stsbio.control.pathways import LOWER_LIMB_GROUPS, UPPER_LIMB_GROUPS
+
 # ------------------------------------------------------------ Table A3 (lower limb)
 LEG_PROPERTIES = {
     "GMED": (1999, 0.0733, 0.066, 0.3578),
@@ -145,7 +147,6 @@ ARM_PATHS = {
     "TERM": [("gh", (-0.08, -0.12, -0.08)), ("humerus", (0.005, -0.05, -0.01))],
 }
 
-LEG_ORDER = ("GMED", "AMAG", "ILIAC", "PSOAS", "GMAX", "HAM", "BFSH", "RF", "VAS", "GAS",
-             "SOL", "TA")
-ARM_ORDER = ("CORB", "TRIL", "TRILH", "BICL", "BICB", "BRACH", "DEL1", "DEL2", "DEL3", "LATD",
-             "PECM1", "PECM2", "TERM", "SUPR")
+#: the muscle groups in the model's order: Table 1's rows (stsbio.control.pathways)
+LEG_ORDER = LOWER_LIMB_GROUPS
+ARM_ORDER = UPPER_LIMB_GROUPS
