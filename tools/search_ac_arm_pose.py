@@ -23,7 +23,8 @@ the round torso capsule or each other, or sink into the thighs in the lean).
 
 Random samples, then Nelder-Mead from the four best; prints each refined candidate (its
 margin and the eight angles).  Takes 2-4 minutes; with the defaults the best is the
-recipe's pose (margin 8.9).
+recipe's pose (margin 8.9; 8.88 with the exact segment distances of
+stsbio.geometry, which replaced a 21-point sampling of the first segment).
 """
 from __future__ import annotations
 
@@ -34,6 +35,8 @@ import numpy as np
 from scipy.optimize import minimize
 
 from stsbio.compile import compile_model
+from stsbio.control.pathways import UPPER_LIMB_GROUPS
+from stsbio.geometry import segment_distance
 from stsbio.kinematics import station_positions
 from stsbio.muscles import MuscleParameters
 from stsbio.muscles.degroote_fregly_2016 import _fiber_geometry
@@ -44,8 +47,7 @@ from stsbio.spec import ContactSphereSpec
 #: (pelvis tilt, lumbar extension, hip flexion) in deg: leans of curriculum stages 19-22
 LEANS = ((12.0, -77.0, 59.0), (21.0, -74.0, 49.0), (-3.0, -68.0, 72.0), (5.0, -85.0, 65.0))
 ARM = [f"{g}_{s}" for s in "rl" for g in ("upper_arm", "forearm", "wrist")]
-ARM_MUSCLES = ("CORB", "TRIL", "TRILH", "BICL", "BICB", "BRACH", "DEL1", "DEL2", "DEL3",
-               "LATD", "PECM1", "PECM2", "TERM", "SUPR")
+ARM_MUSCLES = UPPER_LIMB_GROUPS
 
 
 class Pose:
@@ -79,12 +81,7 @@ class Pose:
 
     def gap_mm(self, st, a, b) -> float:
         (a0, a1, ra), (b0, b1, rb) = self.segment(st, a), self.segment(st, b)
-        d, best = b1 - b0, math.inf
-        for s in np.linspace(0.0, 1.0, 21):
-            p = a0 + s * (a1 - a0)
-            t = np.clip((p - b0) @ d / (d @ d), 0.0, 1.0) if d @ d > 1e-12 else 0.0
-            best = min(best, float(np.linalg.norm(p - (b0 + t * d))))
-        return 1000.0 * (best - ra - rb)
+        return 1000.0 * (segment_distance(a0, a1, b0, b1) - ra - rb)
 
 
 def arms(x) -> dict:
