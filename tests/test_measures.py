@@ -58,6 +58,23 @@ def test_pelvis_height_zero_when_standing_and_shortfall_when_not(model):
     assert PelvisHeight().value(make_rec(model, t, q)) == pytest.approx(0.04, abs=1e-3)
 
 
+def test_pelvis_height_max_counts_a_brief_dip_in_full(model):
+    t = np.linspace(0, 3, 301)
+    q = np.zeros((t.size, model.n_coordinates))
+    ity = model.coordinate("pelvis_ty")
+    q[:, ity] = 0.92 - pelvis_com_height(model, 0.0)
+    q[(t >= 2.0) & (t <= 2.05), ity] = 0.85 - pelvis_com_height(model, 0.0)   # a 5 cm dip
+    rec = make_rec(model, t, q)
+    mean = PelvisHeight(min_height=0.90).value(rec)
+    assert 0 < mean < 0.005                       # the average hides it
+    assert PelvisHeight(min_height=0.90, aggregate="max").value(rec) == pytest.approx(0.05)
+    # a fall at 2 s (seated-height last sample) costs its shortfall, not less
+    fell = make_rec(model, t[t <= 2.0], q[t <= 2.0], status="terminated", duration=3.0)
+    assert PelvisHeight(min_height=0.90, aggregate="max").value(fell) == pytest.approx(0.05)
+    with pytest.raises(ValueError, match="aggregate"):
+        PelvisHeight(aggregate="sum")
+
+
 def test_pelvis_height_counts_time_not_reached_with_the_last_height(model):
     t = np.linspace(0, 2.0, 201)                   # stopped at 2 s of a 3 s run
     q = np.zeros((t.size, model.n_coordinates))

@@ -21,12 +21,22 @@ class PelvisHeight(Measure):
     termination rule stopped it), so falling early costs as much as staying down; after a
     numerical failure (NaN, blow-up) it counts as the whole ``min_height``, since the last
     heights of a run-away state mean nothing (a blow-up that threw the pelvis up would
-    otherwise cost nothing)."""
+    otherwise cost nothing).  With ``aggregate = "max"`` the value is the largest shortfall
+    instead (the time not reached counting with that last one): a brief dip below the
+    height, which a time-average hides, then costs as much as a long one (the report's
+    "stands" judges the lowest height)."""
 
     min_height: float = 0.88
     start_time: float = 1.5
+    aggregate: str = "mean"
 
     kind = "PelvisHeight"
+
+    def __post_init__(self):
+        super().__post_init__()
+        if self.aggregate not in ("mean", "max"):
+            raise ValueError(f"measure {self.name!r}: aggregate {self.aggregate!r}: "
+                             "expected 'mean' or 'max'")
 
     def value(self, rec) -> float:
         stop = min(self.stop_time, rec.duration)
@@ -44,6 +54,9 @@ class PelvisHeight(Measure):
         last = self.min_height if failed else float(short[-1])
         if reached < self.start_time:  # never got there: the last shortfall holds
             return last
+        if self.aggregate == "max":
+            worst = float(short[w].max()) if w.any() else last
+            return max(worst, last) if reached < stop else worst
         inside = time_average(t[w], short[w]) if w.sum() > 1 else last
         covered = min(reached, stop) - self.start_time
         missing = stop - min(reached, stop)
