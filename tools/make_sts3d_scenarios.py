@@ -176,6 +176,28 @@ def arm_search(normal, strategy: str):
         "use_init_std": True, "init": f"../init/{strategy}_normal_arms.par"})
 
 
+#: the low seat in steps (m, seat top; normal 0.514, low 0.414): TP_normal's solution fell
+#: from a seat only 2.4 cm lower (0.49 m: fitness 551 against 94; 0.465 m: 1199), and three
+#: TP_low runs warm-started straight from it (189 + 219 generations) rose too late and fell
+#: backwards.  Stage scenarios stages/<S>_low_<mm>.toml are the low-seat scenario on a chair
+#: of that height (the normal seated pose lowered onto it), each warm-started from the one
+#: before (the first from <S>_normal's solution); studies/sts3d/run_low_seat.sh runs them
+#: and then <S>_low from the last one's best.
+LOW_SEAT_STEPS = (0.490, 0.465, 0.440)
+
+
+def low_seat_steps(low, strategy: str) -> list:
+    out, init = [], f"../results/{strategy}_normal/best.par"
+    for h in LOW_SEAT_STEPS:
+        name = f"{strategy}_low_{round(h * 1000)}"
+        out.append(low.with_changes(
+            name=name, chair={"seat": "normal", "seat_height": h},
+            pose={"strategy": strategy, "seat": "normal"},
+            controller={"init": init}))
+        init = f"../results/{name}/best.par"
+    return out
+
+
 def main() -> None:
     base = load_scenario(HERE / "base.toml")
     head = ("# {}: written by tools/make_sts3d_scenarios.py from base.toml; "
@@ -191,6 +213,11 @@ def main() -> None:
                 out.parent.mkdir(exist_ok=True)
                 out.write_text(head.format(arms.name) + arms.to_toml())
                 print(out)
+            if c == "low":
+                for st in low_seat_steps(sc, s):
+                    out = HERE / "stages" / f"{st.name}.toml"
+                    out.write_text(head.format(st.name) + st.to_toml())
+                    print(out)
 
 
 if __name__ == "__main__":
