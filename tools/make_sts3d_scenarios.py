@@ -5,8 +5,8 @@ and the arm-search stage scenarios (stages/<S>_normal_arms.toml for AC, AS and A
 
 Conditions (thesis 3.6): ``normal`` seat; ``low`` seat (10 cm lower, its own seated pose,
 a fall test from 2.0 s and a forward-pelvis lean range); ``unloaded`` knees (normal seat
-plus a knee joint load penalty on the peak: |F|/BW above 3 BW, squared, KNEE_LOAD); both
-also charge the lowest pelvis height from 1.5 s (STANDS_THROUGH).
+plus a knee joint load penalty on the peak: |F|/BW above 3 BW, squared, KNEE_LOAD).  All
+charge the lowest pelvis height from 1.5 s (STANDS_THROUGH).
 Strategies (3.3): AC keeps the arms crossed with arm range measures (within 10 deg of the
 seated AC angles; the report accepts 15) and must not lean on the legs; AS swings the
 arms forward (shoulder-flexion, elbow and humerus-rotation ranges) without touching the
@@ -114,11 +114,13 @@ LOW_LEAN = {"type": "DofRange", "name": "low_seat_lean", "dof": "pelvis_tilt",
 KNEE_LOAD = {"type": "JointLoad", "name": "knee_load", "joints": ["knee_r", "knee_l"],
              "max_bw": 3.0, "squared_penalty": 1.0, "aggregate": "max", "weight": 10.0}
 
-#: the low-seat and unloaded rises trade height for their own terms (a slower rise lowers
-#: the knee load): AS_unloaded run 2 reached 6.03 BW (-26 %) with its pelvis dipping to
-#: 0.860 m after 1.5 s, which base.toml's time-averaged PelvisHeight (weight 300) charged
-#: only 0.7.  So those scenarios also charge the lowest height from 1.5 s (aggregate max),
-#: aimed 1.5 cm above the report's 0.88 m: 3.5 cm short costs 105.
+#: rises trade height for their other terms (a slower rise lowers the knee load):
+#: AS_unloaded run 2 reached 6.03 BW (-26 %) with its pelvis dipping to 0.860 m after 1.5 s,
+#: which base.toml's time-averaged PelvisHeight (weight 300) charged only 0.7, and the AC
+#: arm-search run's best dipped to 0.866 m.  So every scenario also charges the lowest
+#: height from 1.5 s (aggregate max), aimed 1.5 cm above the report's 0.88 m: 3.5 cm short
+#: costs 105.  (The shipped TP_normal and AS_normal were optimized before it; their run
+#: folders keep their own scenarios.)
 STANDS_THROUGH = {"type": "PelvisHeight", "name": "stands_through", "min_height": 0.895,
                   "start_time": 1.5, "aggregate": "max", "weight": 3000.0}
 
@@ -145,8 +147,7 @@ def scenario(base, strategy: str, condition: str):
         measures.append(dict(NO_PUSH, weight=AS_NO_PUSH_WEIGHT))
     if condition == "unloaded":
         measures.append(dict(KNEE_LOAD))
-    if condition != "normal":
-        measures.append(dict(STANDS_THROUGH))
+    measures.append(dict(STANDS_THROUGH))
     controller = dict(CONTROLLER.get(strategy, {}))
     init = controller.get("init", base["controller"]["init"])
     controller["init"] = init if condition == "normal" else f"results/{strategy}_normal/best.par"
