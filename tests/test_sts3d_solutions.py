@@ -45,3 +45,9 @@ def test_ap_uses_the_hands_only_on_the_armrests():
     assert max(m["peak_armrest_r_bw"], m["peak_armrest_l_bw"]) < 0.05
     hands = next(c for c in solution_checks(a) if c.name == "uses the hands")
     assert hands.passed is False and "armrests" in hands.requirement
+    # its forearms on the thighs are TP's support, which AP's own check names
+    legs = next(c for c in solution_checks(a) if c.name == "keeps the arms off the legs")
+    assert legs.passed is False
+    assert max(m["peak_arm_on_legs_r_bw"], m["peak_arm_on_legs_l_bw"]) >= 0.05
+    assert m["peak_armrest_bw"] == pytest.approx(
+        m["peak_armrest_r_bw"] + m["peak_armrest_l_bw"], abs=0.05)

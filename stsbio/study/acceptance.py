@@ -129,6 +129,11 @@ def solution_checks(a) -> list:
         r, l = m[f"{key}_r_bw"], m[f"{key}_l_bw"]
         out.append(Check("uses the hands", f"peak {where} >= {PUSH_OFF_MIN} BW per arm",
                          bool(min(r, l) >= PUSH_OFF_MIN), f"right {r:.3f}, left {l:.3f} BW"))
+        if s == "AP":
+            r, l = m["peak_arm_on_legs_r_bw"], m["peak_arm_on_legs_l_bw"]
+            out.append(Check("keeps the arms off the legs", f"peak arm contact with the legs "
+                             f"< {PUSH_OFF_MIN} BW per arm (on the thighs it is TP)",
+                             bool(max(r, l) < PUSH_OFF_MIN), f"right {r:.3f}, left {l:.3f} BW"))
     elif s == "AS":
         gains = []
         for side in "rl":

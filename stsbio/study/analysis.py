@@ -20,7 +20,10 @@ Conventions (stated in the report):
   forces on the chair or the legs (its contacts with the trunk, where AC's crossed arms
   rest, are not push-off); ``push_off`` is both arms' sum, as Figure 7 (dual-sided).
   ``peak_armrest_r/l_bw``: the peak of the armrest contacts alone, which AP's "uses the
-  hands" reads (an AP rise whose forearms drop onto the thighs does not push off the armrests).
+  hands" reads (an AP rise whose forearms drop onto the thighs does not push off the armrests),
+  and ``peak_armrest_bw`` both arms' sum, AP's push-off in Table 3 (the thesis measured AP's
+  at the armrests).  ``peak_arm_on_legs_r/l_bw``: the arms' contacts with the legs alone
+  (AP must keep off them: leaning on the thighs is TP).
 * Lumbar extension moment: everything actuating lumbar_extension: the lumbar motor's torque
   plus each muscle's tendon force times its moment arm (coordinate limit forces, which
   act only near the range ends, are not included).
@@ -159,6 +162,8 @@ def analyze(rp) -> Analysis:
     push_mag = {s: np.linalg.norm(push[s], axis=1) / bw for s in "rl"}
     armrest = {s: np.linalg.norm(_contact_sum(tr, (f"armrest_{s}",)), axis=1) / bw
                for s in "rl"}
+    on_legs = {s: np.linalg.norm(_contact_sum(tr, (f"arm_body_{s}",), exclude_env=("torso",)),
+                                 axis=1) / bw for s in "rl"}
     grf_y = rec.grf[:, 1] / bw
 
     grid_t = np.linspace(events.start, events.end, 101)
@@ -190,6 +195,9 @@ def analyze(rp) -> Analysis:
         "peak_push_off_l_bw": float(np.max(push_mag["l"][after])),
         "peak_armrest_r_bw": float(np.max(armrest["r"][after])),
         "peak_armrest_l_bw": float(np.max(armrest["l"][after])),
+        "peak_armrest_bw": float(np.max(armrest["r"][after] + armrest["l"][after])),
+        "peak_arm_on_legs_r_bw": float(np.max(on_legs["r"][after])),
+        "peak_arm_on_legs_l_bw": float(np.max(on_legs["l"][after])),
         "peak_knee_load_bw": float(kf[k_after].max()) if k_after.any() else math.nan,
         "peak_grf_bw": float(np.max(grf_y[after])),
         "peak_lumbar_moment_Nm": float(np.nanmax(cols["lumbar_moment_Nm"])),

@@ -58,7 +58,9 @@ def table3_frame(study, analyses: dict, states: dict) -> pd.DataFrame:
             "strategy": c.strategy, "condition": c.condition, "solution": states[c.key],
             "metabolic_energy_J": m.get("metabolic_energy_J", math.nan),
             "thesis_metabolic_energy_J": e,
-            "peak_push_off_bw": m.get("peak_push_off_bw", math.nan) if arms else math.nan,
+            # AP's push-off is its armrest force (the thesis measured it there)
+            "peak_push_off_bw": (m.get("peak_armrest_bw", math.nan) if c.strategy == "AP"
+                                 else m.get("peak_push_off_bw", math.nan)) if arms else math.nan,
             "thesis_peak_push_off_bw": p,
             "peak_knee_load_bw": m.get("peak_knee_load_bw", math.nan),
             "thesis_peak_knee_load_bw": k,
