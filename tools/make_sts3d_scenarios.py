@@ -66,6 +66,9 @@ AP_FALL_AFTER = 2.0  # s
 #: best pushed 0.6 BW with its left forearm at seat-off, AS's stage 2 0.29 BW per arm
 #: (counted as push-off by the report).  The peak above 0.02 BW, per BW (averaged at
 #: weight 300, AC stage 21, a 0.7 BW peak cost only 8).
+#: AC's arm-search runs (curriculum/runs/AC_normal_arms_run1) kept 0.18 BW per arm on the
+#: thighs at weight 100 (29 of 188), so AC's weighs 3 times more, as AS's
+AC_NO_PUSH_WEIGHT = 300.0
 NO_PUSH = {"type": "ContactForce", "name": "arms_on_legs",
               "pairs": ["arm_body_r", "arm_body_l"], "exclude": ["torso"], "max_bw": 0.02,
               "aggregate": "max", "weight": 100.0}
@@ -143,7 +146,7 @@ def scenario(base, strategy: str, condition: str):
     if strategy == "AS":
         measures += [dict(m) for m in AS_SWING]
     if strategy == "AC":
-        measures.append(dict(NO_PUSH))
+        measures.append(dict(NO_PUSH, weight=AC_NO_PUSH_WEIGHT))
     if strategy == "AP":
         measures += [dict(m) for m in AP_ON_ARMRESTS]
     if strategy in ("AS", "AP"):
