@@ -188,3 +188,30 @@ def test_motion_frames_are_in_time_order():
     assert [x[0] for x in frames(0.5)][1] == "2: state transition"
     missing = frames(None)
     assert missing[1][0] == "2: state transition" and np.isnan(missing[1][1])
+
+
+def test_optimize_runs_a_conditions_stages_first(tmp_path):
+    """A condition's stages (the low seat in steps) run before it, into results/<stage>,
+    and the condition starts from the last stage's best."""
+    from stsbio.control import ParameterSet
+    from stsbio.scenario import load_scenario
+    from stsbio.study.batch import optimize_study
+    study_file = _tiny_study(tmp_path, ("normal", "low"))
+    (tmp_path / "stages").mkdir()
+    step = load_scenario(tmp_path / "AC_low.toml").with_changes(
+        name="AC_low_step", controller={"init": str(tmp_path / "results" / "AC_normal" / "best.par")})
+    (tmp_path / "stages" / "AC_low_step.toml").write_text(step.to_toml())
+    text = study_file.read_text().replace('solution = "results/AC_low"',
+                                          'solution = "results/AC_low"\nstages = ["stages/AC_low_step.toml"]')
+    study_file.write_text(text)
+    study = load_study(study_file)
+    assert study.condition("AC", "low").stages == (tmp_path / "stages" / "AC_low_step.toml",)
+    walls = optimize_study(study, evaluator="serial", progress=False, log=None)
+    assert set(walls) == {"AC_normal", "AC_low_step", "AC_low"}
+    stage = ParameterSet.read_par(tmp_path / "results" / "AC_low_step" / "best.par")
+    init = ParameterSet.read_par(tmp_path / "results" / "AC_low" / "init.par")
+    assert init["P1.duration"] == pytest.approx(stage["P1.duration"])
+    # a missing stage file is named
+    study_file.write_text(text.replace("AC_low_step.toml", "nope.toml"))
+    with pytest.raises(ValueError, match="nope.toml"):
+        load_study(study_file)

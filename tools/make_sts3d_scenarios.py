@@ -191,6 +191,8 @@ def arm_search(normal, strategy: str):
 #: before (the first from <S>_normal's solution); studies/sts3d/run_low_seat.sh runs them
 #: and then <S>_low from the last one's best.
 LOW_SEAT_STEPS = (0.490, 0.465, 0.440)
+#: each step's run (what run_low_seat.sh and ``stsbio study --optimize`` use)
+LOW_SEAT_STEP_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 25}
 
 
 def low_seat_steps(low, strategy: str) -> list:
@@ -200,7 +202,7 @@ def low_seat_steps(low, strategy: str) -> list:
         out.append(low.with_changes(
             name=name, chair={"seat": "normal", "seat_height": h},
             pose={"strategy": strategy, "seat": "normal"},
-            controller={"init": init}))
+            controller={"init": init}, optimizer=LOW_SEAT_STEP_OPTIMIZER))
         init = f"../results/{name}/best.par"
     return out
 

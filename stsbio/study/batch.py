@@ -1,7 +1,9 @@
 """``stsbio study --optimize``: regenerate a study's solutions from scratch, as a batch.
 
 Normal-seat conditions run first; the low-seat and knee-unloading ones warm-start from
-``results/<S>_normal/best.par`` (their scenario's ``init``).  Each condition's folder gets
+``results/<S>_normal/best.par`` (their scenario's ``init``).  A condition's ``stages`` (the
+low seat lowered in steps) run before it, each into ``results/<stage name>`` for its own
+``[optimizer] max_generations``, and the condition starts from the last one's best.  Each condition's folder gets
 ``command.txt`` (the command, appended per session) and ``wall_time`` (seconds, summed over
 sessions); rerunning the same command resumes from the checkpoints, and a finished
 condition is skipped.
@@ -41,6 +43,13 @@ def _wall(folder: Path) -> float:
         return 0.0
 
 
+def _need_init(sc, path, c) -> None:
+    init = sc.path(sc["controller"]["init"])
+    if init is not None and not init.exists():
+        raise StudyError(f"{path}: [controller] init {init} does not exist: "
+                         f"optimize {c.strategy}_normal first")
+
+
 def optimize_study(study, *, runs: int = 1, scheduler: Optional[str] = None,
                    max_generations: Optional[int] = None, workers: Optional[int] = None,
                    evaluator: Optional[str] = None, progress: bool = True,
@@ -51,26 +60,15 @@ def optimize_study(study, *, runs: int = 1, scheduler: Optional[str] = None,
     say = log or (lambda s: None)
     cmd = command or " ".join(shlex.quote(a) for a in sys.argv)
     walls = {}
-    for c in study.ordered_for_optimization():
-        if conditions is not None and c.key not in conditions:
-            continue
-        folder = c.solution
-        if _finished(folder, runs):
-            say(f"{c.key}: finished earlier, skipped ({folder})")
-            continue
-        sc = load_scenario(c.scenario)
-        init = sc.path(sc["controller"]["init"])
-        if init is not None and not init.exists():
-            raise StudyError(f"{c.scenario}: [controller] init {init} does not exist: "
-                             f"optimize {c.strategy}_normal first")
+    # a dask address ("tcp://host:port") or a local evaluator name
+    kw = {"evaluator": scheduler or evaluator} if (scheduler or evaluator) else {}
+
+    def run(sc, folder: Path) -> float:
         folder.mkdir(parents=True, exist_ok=True)
         stamp = datetime.now().isoformat(timespec="seconds")
         with open(folder / "command.txt", "a", encoding="utf-8") as f:
             f.write(f"{stamp} {socket.gethostname()}: {cmd}\n")
-        say(f"{c.key}: optimizing into {folder}")
         t0 = time.perf_counter()
-        # a dask address ("tcp://host:port") or a local evaluator name
-        kw = {"evaluator": scheduler or evaluator} if (scheduler or evaluator) else {}
         optimize_scenario(sc, folder, seeds=tuple(range(1, runs + 1)), workers=workers,
                           resume=True, max_generations=max_generations,
                           progress=progress, **kw)
@@ -79,8 +77,33 @@ def optimize_study(study, *, runs: int = 1, scheduler: Optional[str] = None,
         atomic_write_text(folder / "wall_time", f"{total:.1f} s (this session {spent:.1f} s)\n")
         if runs > 1:
             _promote_best(folder, runs)
-        walls[c.key] = spent
-        say(f"{c.key}: {spent:.0f} s this session, {total:.0f} s in all")
+        return spent
+
+    for c in study.ordered_for_optimization():
+        if conditions is not None and c.key not in conditions:
+            continue
+        folder = c.solution
+        if _finished(folder, runs):
+            say(f"{c.key}: finished earlier, skipped ({folder})")
+            continue
+        sc = load_scenario(c.scenario)
+        last = None
+        for path in c.stages:
+            st = load_scenario(path)
+            sfolder = study.root / "results" / st.name
+            last = sfolder
+            if _finished(sfolder, runs):
+                say(f"{c.key}: stage {st.name} finished earlier, skipped ({sfolder})")
+                continue
+            _need_init(st, path, c)
+            say(f"{c.key}: stage {st.name}: optimizing into {sfolder}")
+            walls[st.name] = run(st, sfolder)
+        if last is not None:
+            sc = sc.with_changes(controller={"init": str(last / "best.par")})
+        _need_init(sc, c.scenario, c)
+        say(f"{c.key}: optimizing into {folder}")
+        walls[c.key] = run(sc, folder)
+        say(f"{c.key}: {walls[c.key]:.0f} s this session, {_wall(folder):.0f} s in all")
     return walls
 
 

@@ -30,7 +30,7 @@ __all__ = ["StudyError", "StudyCondition", "Study", "load_study", "resolve_study
 
 STRATEGIES = ("AC", "AS", "AP", "TP")
 CONDITIONS = ("normal", "low", "unloaded")
-_CONDITION_KEYS = {"strategy", "condition", "scenario", "solution", "thesis"}
+_CONDITION_KEYS = {"strategy", "condition", "scenario", "solution", "thesis", "stages"}
 _REPORT_KEYS = {"thesis", "differences"}
 
 
@@ -45,6 +45,10 @@ class StudyCondition:
     scenario: Path
     solution: Path
     thesis: Optional[str] = None   # the thesis's row (``AC_normal``), None: none
+    #: scenarios optimized, in order, before this one (``--optimize``): each into
+    #: ``results/<its name>``, warm-started as its own ``init`` says; the condition then
+    #: starts from the last one's best (the low seat lowered in steps)
+    stages: tuple = ()
 
     @property
     def key(self) -> str:
@@ -147,13 +151,20 @@ def load_study(name_or_path: Union[str, Path]) -> Study:
         if c["condition"] not in CONDITIONS:
             raise StudyError(f"{where}: condition = {c['condition']!r}: expected one of "
                              f"{list(CONDITIONS)}")
+        stages = c.get("stages", [])
+        if not isinstance(stages, list) or not all(isinstance(x, str) and x for x in stages):
+            raise StudyError(f"{where}: stages = {stages!r}: expected a list of scenario paths")
+        missing = [x for x in stages if not (root / x).is_file()]
+        if missing:
+            raise StudyError(f"{where}: stages: no such scenario file(s) {missing}")
         key = (c["strategy"], c["condition"])
         if key in seen:
             raise StudyError(f"{where}: {key[0]}_{key[1]} is listed twice")
         seen.add(key)
         conditions.append(StudyCondition(
             c["strategy"], c["condition"], root / c["scenario"], root / c["solution"],
-            c.get("thesis", f"{c['strategy']}_{c['condition']}") or None))
+            c.get("thesis", f"{c['strategy']}_{c['condition']}") or None,
+            tuple(root / x for x in stages)))
     return Study(str(raw.get("name", root.name)), str(raw.get("title", root.name)), root,
                  conditions, bool(report.get("thesis", True)),
                  str(report.get("differences", "")), path)
