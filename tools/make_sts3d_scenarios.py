@@ -6,7 +6,8 @@ and the arm-search stage scenarios (stages/<S>_normal_arms.toml for AC, AS and A
 Conditions (thesis 3.6): ``normal`` seat; ``low`` seat (10 cm lower, its own seated pose,
 a fall test from 2.0 s and a forward-pelvis lean range); ``unloaded`` knees (normal seat
 plus a knee joint load penalty on the peak: |F|/BW above 3 BW, squared, KNEE_LOAD).  All
-charge the lowest pelvis height from 1.5 s (STANDS_THROUGH).
+charge the lowest pelvis height from 1.5 s (STANDS_THROUGH) and a GRF peak above 1.75 BW
+(GRF_LIMIT).
 Strategies (3.3): AC keeps the arms crossed with arm range measures (within 10 deg of the
 seated AC angles; the report accepts 15) and must not lean on the legs; AS swings the
 arms forward (shoulder-flexion, elbow and humerus-rotation ranges) without touching the
@@ -130,6 +131,11 @@ KNEE_LOAD = {"type": "JointLoad", "name": "knee_load", "joints": ["knee_r", "kne
 STANDS_THROUGH = {"type": "PelvisHeight", "name": "stands_through", "min_height": 0.895,
                   "start_time": 1.5, "aggregate": "max", "weight": 3000.0}
 
+#: base.toml's GRF_peak (above 1.5 BW, weight 200) charges 1.84 BW only 8 more than the
+#: report's limit of 1.8 BW, and the AC and AP arm searches stalled at 1.84-1.85 BW; so
+#: every scenario also charges the peak above 1.75 BW steeply (1.84 BW costs 90).
+GRF_LIMIT = {"type": "GroundReactionForce", "name": "GRF_limit", "max_bw": 1.75,
+             "aggregate": "max", "weight": 1000.0}
 
 def scenario(base, strategy: str, condition: str):
     seat = "low" if condition == "low" else "normal"
@@ -154,6 +160,7 @@ def scenario(base, strategy: str, condition: str):
     if condition == "unloaded":
         measures.append(dict(KNEE_LOAD))
     measures.append(dict(STANDS_THROUGH))
+    measures.append(dict(GRF_LIMIT))
     controller = dict(CONTROLLER.get(strategy, {}))
     init = controller.get("init", base["controller"]["init"])
     controller["init"] = init if condition == "normal" else f"results/{strategy}_normal/best.par"
