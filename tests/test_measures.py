@@ -68,9 +68,13 @@ def test_pelvis_height_max_counts_a_brief_dip_in_full(model):
     mean = PelvisHeight(min_height=0.90).value(rec)
     assert 0 < mean < 0.005                       # the average hides it
     assert PelvisHeight(min_height=0.90, aggregate="max").value(rec) == pytest.approx(0.05)
-    # a fall at 2 s (seated-height last sample) costs its shortfall, not less
-    fell = make_rec(model, t[t <= 2.0], q[t <= 2.0], status="terminated", duration=3.0)
-    assert PelvisHeight(min_height=0.90, aggregate="max").value(fell) == pytest.approx(0.05)
+    # a fall costs the whole height, even one that ended with the pelvis high (a forward
+    # fall at 1.5 s) or before 1.5 s
+    for end in (2.0, 1.5, 1.0):
+        up = q.copy()
+        up[:, ity] = 0.95 - pelvis_com_height(model, 0.0)
+        fell = make_rec(model, t[t <= end], up[t <= end], status="terminated", duration=3.0)
+        assert PelvisHeight(min_height=0.90, aggregate="max").value(fell) == pytest.approx(0.90)
     with pytest.raises(ValueError, match="aggregate"):
         PelvisHeight(aggregate="sum")
 

@@ -52,11 +52,12 @@ class PelvisHeight(Measure):
         reached = rec.end_time
         failed = str(rec.status) not in ENDED_ON_PURPOSE
         last = self.min_height if failed else float(short[-1])
+        if self.aggregate == "max":
+            if reached < stop - 1e-9:   # it fell (or failed): down, whatever its last height
+                return self.min_height
+            return float(short[w].max()) if w.any() else last
         if reached < self.start_time:  # never got there: the last shortfall holds
             return last
-        if self.aggregate == "max":
-            worst = float(short[w].max()) if w.any() else last
-            return max(worst, last) if reached < stop else worst
         inside = time_average(t[w], short[w]) if w.sum() > 1 else last
         covered = min(reached, stop) - self.start_time
         missing = stop - min(reached, stop)

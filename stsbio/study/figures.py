@@ -148,10 +148,12 @@ def figure7(analyses: dict, strategies, path) -> None:
             ax.tick_params(labelsize=7)
             if j == 0:
                 ax.set_ylabel(label, fontsize=8)
-    for ax in axes.ravel():
-        if ax.lines:
-            ax.legend(fontsize=6, loc="best")
-            break
+    # one legend for the figure, with every condition shown anywhere in it
+    shown = {ln.get_label(): ln for ax in axes.ravel() for ln in ax.lines}
+    if shown:
+        order = [c for c in ("normal", "low", "unloaded") if c in shown]
+        fig.legend([shown[c] for c in order], order, fontsize=7, loc="upper right",
+                   ncol=len(order), frameon=False)
     fig.supxlabel("rise (%)", fontsize=9)
     fig.suptitle("Figure 7 variables across conditions\n(right-side activations; "
                  "GRF and push-off both sides)", fontsize=9)
