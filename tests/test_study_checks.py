@@ -35,3 +35,16 @@ def test_a_run_failing_any_check_is_not_a_solution_in_table3():
     state = solution_state(["peak vertical GRF"])
     assert state.startswith(f"{REPLAYED}, not a solution")
     assert "peak vertical GRF" in state
+
+
+def test_force_filter_removes_contact_chatter_not_a_push():
+    import numpy as np
+    from stsbio.study.analysis import force_filter
+    t = np.arange(0, 3, 0.0005)
+    push = 0.3 * np.exp(-((t - 1.2) / 0.15) ** 2)            # a 0.3 BW push over ~0.3 s
+    spike = np.where(np.abs(t - 0.5) < 0.002, 1.8, 0.0)       # a 4 ms 1.8 BW impact
+    chatter = 0.1 * np.sin(2 * np.pi * 300 * t)               # 300 Hz contact chatter
+    f = force_filter(t, push + spike + chatter)
+    assert abs(f.max() - 0.3) < 0.03                          # the push survives
+    assert f[np.abs(t - 0.5) < 0.05].max() < 0.3              # the spike does not
+    assert np.allclose(force_filter(t[:5], push[:5]), push[:5])   # too short: unchanged

@@ -111,9 +111,10 @@ def solution_checks(a) -> list:
                          f"replayed {ev.fitness:.6g}, recorded {rec_fit:.6g}"))
     out.append(Check("rise detected", "one rise found in the pelvis height",
                      bool(a.rise_detected), f"{a.events.start:.2f}-{a.events.end:.2f} s"))
-    g = m["peak_grf_bw"]
-    out.append(Check("peak vertical GRF", f"{GRF_RANGE[0]}-{GRF_RANGE[1]} BW",
-                     bool(GRF_RANGE[0] <= g <= GRF_RANGE[1]), f"{g:.2f} BW"))
+    g, raw = m["peak_grf_bw"], m.get("peak_grf_raw_bw", math.nan)
+    out.append(Check("peak vertical GRF", f"{GRF_RANGE[0]}-{GRF_RANGE[1]} BW (20 Hz low-pass)",
+                     bool(GRF_RANGE[0] <= g <= GRF_RANGE[1]),
+                     f"{g:.2f} BW" + (f" (unfiltered {raw:.2f})" if math.isfinite(raw) else "")))
     e = m["metabolic_energy_J"]
     out.append(Check("metabolic energy", f"{ENERGY_RANGE[0]:.0f}-{ENERGY_RANGE[1]:.0f} J",
                      bool(ENERGY_RANGE[0] <= e <= ENERGY_RANGE[1]), f"{e:.0f} J"))

@@ -16,6 +16,9 @@ Conventions (stated in the report):
   Wang2012 measure integrates, standing included).  Peaks of the GRF, push-off force and
   knee load are taken from movement onset to the end of the simulation (the first
   instants, where the model settles onto the chair, are left out).
+* Forces (GRF, push-off, armrest, arms on the legs) are low-pass filtered at 20 Hz
+  (``force_filter``) before their peaks and curves are taken; ``peak_grf_raw_bw`` keeps the
+  unfiltered GRF peak.
 * Push-off force of an arm: the magnitude of the vector sum of its hand and forearm contact
   forces on the chair or the legs (its contacts with the trunk, where AC's crossed arms
   rest, are not push-off); ``push_off`` is both arms' sum, as Figure 7 (dual-sided).
@@ -40,7 +43,8 @@ import pandas as pd
 from ..measures.record import contact_selected
 from ..timenorm import RiseEvents, detect_rises, percent_grid, time_normalize
 
-__all__ = ["Analysis", "analyze", "rajagopal_angles", "KINEMATICS_COLUMNS", "push_off_forces"]
+__all__ = ["Analysis", "analyze", "rajagopal_angles", "KINEMATICS_COLUMNS", "push_off_forces",
+           "force_filter", "FORCE_CUTOFF_HZ"]
 
 #: the columns every kinematics CSV has (NaN where the model lacks the coordinate)
 KINEMATICS_COLUMNS = ("pelvis_tilt", "lumbar_extension", "hip_flexion_r", "knee_angle_r",
@@ -93,6 +97,26 @@ def _contact_sum(tr, prefixes, exclude_env=()) -> np.ndarray:
         if contact_selected(name, prefixes, exclude_env):
             out += tr.get([f"{name}.force_{x}" for x in "xyz"])
     return out
+
+
+#: contact forces are low-pass filtered before their peaks and curves are taken (Hz), as
+#: force-plate and armrest recordings are: the simulated contacts chatter at 100-400 Hz
+#: (an AP hand meeting its armrest spiked 1.85 BW for a few ms, a 0.3 BW push filtered)
+FORCE_CUTOFF_HZ = 20.0
+
+
+def force_filter(t: np.ndarray, y: np.ndarray, cutoff: float = FORCE_CUTOFF_HZ) -> np.ndarray:
+    """Zero-lag 2nd-order Butterworth low-pass (applied forwards and backwards) of a force
+    sampled on the uniform grid ``t``; returned unchanged when too short to filter."""
+    from scipy.signal import butter, filtfilt
+    y = np.nan_to_num(np.asarray(y, dtype=float))
+    if t.size < 16:
+        return y
+    fs = 1.0 / float(np.median(np.diff(t)))
+    if cutoff >= fs / 2:
+        return y
+    b, a = butter(2, cutoff / (fs / 2))
+    return filtfilt(b, a, y, padlen=min(3 * max(len(a), len(b)), t.size - 1))
 
 
 def push_off_forces(tr) -> dict:
@@ -164,7 +188,11 @@ def analyze(rp) -> Analysis:
                for s in "rl"}
     on_legs = {s: np.linalg.norm(_contact_sum(tr, (f"arm_body_{s}",), exclude_env=("torso",)),
                                  axis=1) / bw for s in "rl"}
-    grf_y = rec.grf[:, 1] / bw
+    grf_raw = rec.grf[:, 1] / bw
+    grf_y = force_filter(t, grf_raw)
+    push_mag = {k: force_filter(t, v) for k, v in push_mag.items()}
+    armrest = {k: force_filter(t, v) for k, v in armrest.items()}
+    on_legs = {k: force_filter(t, v) for k, v in on_legs.items()}
 
     grid_t = np.linspace(events.start, events.end, 101)
     cols = {c: time_normalize(t, angles[c].to_numpy(), events.start, events.end)
@@ -200,6 +228,7 @@ def analyze(rp) -> Analysis:
         "peak_arm_on_legs_l_bw": float(np.max(on_legs["l"][after])),
         "peak_knee_load_bw": float(kf[k_after].max()) if k_after.any() else math.nan,
         "peak_grf_bw": float(np.max(grf_y[after])),
+        "peak_grf_raw_bw": float(np.max(grf_raw[after])),
         "peak_lumbar_moment_Nm": float(np.nanmax(cols["lumbar_moment_Nm"])),
         "peak_GMAX_r_activation": _peak(cols, "GMAX_r.activation"),
         "peak_VAS_r_activation": _peak(cols, "VAS_r.activation"),
