@@ -39,3 +39,19 @@ def test_arm_parameters_get_the_wide_std_and_the_rest_keep_the_template(tmp_path
         assert par[name] == best[name]
         assert par.mean[par.names.index(name)] == best[name]
     assert tool.ARM_PARAMETER.match("P2.TRIL.KL") and not tool.ARM_PARAMETER.match("P2.VAS-HAM.KL")
+
+
+def test_quiet_arms_sets_arm_gains_and_leaves_the_source_alone():
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
+    from make_arm_search_init import QUIET_C0, quiet_arms
+    from stsbio.control import ParameterSet
+    names = ["P1.LATD.C0", "P1.LATD.KL", "P2.PECM2-DEL1.KF", "P1.TRIL-pelvis_tilt.KP",
+             "P1.TRIL-pelvis_tilt.P0", "P1.VAS.KL"]
+    src = ParameterSet(names, [0.5] * 6, [0.01] * 6, [-9] * 6, [9] * 6, [0.4] * 6)
+    q = quiet_arms(src)
+    # own reflexes (LATD.KL) and the trunk target (P0) kept; antagonist and trunk gains off
+    assert [q[n] for n in names] == [QUIET_C0, 0.4, 0.0, 0.0, 0.4, 0.4]
+    assert list(q.mean[:4]) == [QUIET_C0, 0.5, 0.0, 0.0]
+    assert list(src.mean) == [0.5] * 6 and list(src.value) == [0.4] * 6   # a copy

@@ -1,6 +1,6 @@
 """Write a warm-start .par whose arm-muscle parameters get a wider search std than the rest.
 
-    python tools/make_arm_search_init.py SCENARIO.toml BEST.par OUT.par [--arm-std 0.1]
+    python tools/make_arm_search_init.py SCENARIO.toml BEST.par OUT.par [--arm-std 0.1] [--quiet-arms]
 
 The 3-D study's arm strategies (AS, AP) start from rises whose arm reflexes came from other
 strategies; holding the hands on the armrests (AP) or swinging the arms forward (AS) needs
@@ -10,7 +10,10 @@ OUT.par has BEST.par's values as best and mean, the scenario template's std for 
 parameter, and ``--arm-std`` for the arm muscles' (shoulder and elbow muscles of the
 thesis's Table A3) own, antagonist and trunk-feedback parameters.  A scenario reads those
 stds with ``[controller] use_init_std = true`` (the ``*_arms`` stage scenarios that
-tools/make_sts3d_scenarios.py writes).
+tools/make_sts3d_scenarios.py writes).  ``--quiet-arms`` first turns the arm muscles'
+antagonist and trunk feedback off and sets their pre-activations to 0.02, keeping their own
+reflexes (AP's start from TP_normal: its inherited arm reflexes pulled the hands off the
+armrests).
 """
 from __future__ import annotations
 
@@ -25,6 +28,26 @@ from stsbio.scenario.setup import build
 #: the arm muscles of MCFB1: the upper-limb groups of thesis Table 1
 ARM_MUSCLES = UPPER_LIMB_GROUPS
 ARM_PARAMETER = re.compile(rf"^P\d+\.({'|'.join(ARM_MUSCLES)})[.-]")
+
+
+#: the arm parameters a quiet start sets: the arm muscles' feedback from other sources
+#: (antagonists ``P1.TRIL-BICL.KL``, the trunk ``P1.TRIL-pelvis_tilt.KP``) off and their
+#: pre-activations low; their own reflexes (``P1.TRIL.KL``) are kept
+ARM_GAIN = re.compile(rf"^P\d+\.({'|'.join(ARM_MUSCLES)})-.*\.(KL|KV|KF|KP)$")
+ARM_C0 = re.compile(rf"^P\d+\.({'|'.join(ARM_MUSCLES)})\.C0$")
+QUIET_C0 = 0.02
+
+
+def quiet_arms(best: ParameterSet) -> ParameterSet:
+    """``best`` with the arm muscles' antagonist and trunk feedback gains 0 and their
+    pre-activations QUIET_C0 (value and mean): AP's start, whose inherited arm reflexes
+    pulled its hands off the armrests."""
+    out = best.copy()
+    for i, name in enumerate(out.names):
+        v = 0.0 if ARM_GAIN.match(name) else QUIET_C0 if ARM_C0.match(name) else None
+        if v is not None:
+            out.value[i] = out.mean[i] = v
+    return out
 
 
 def arm_search_init(scenario, best: ParameterSet, arm_std: float) -> ParameterSet:
@@ -42,8 +65,13 @@ def main(argv=None) -> None:
     ap.add_argument("best")
     ap.add_argument("out")
     ap.add_argument("--arm-std", type=float, default=0.1)
+    ap.add_argument("--quiet-arms", action="store_true",
+                    help="start with the arm muscles' antagonist and trunk feedback off and "
+                         "their pre-activations 0.02")
     a = ap.parse_args(argv)
-    par = arm_search_init(load_scenario(a.scenario), ParameterSet.read_par(a.best), a.arm_std)
+    best = ParameterSet.read_par(a.best)
+    par = arm_search_init(load_scenario(a.scenario), quiet_arms(best) if a.quiet_arms else best,
+                          a.arm_std)
     par.write_par(a.out)
     n = sum(1 for name in par.names if ARM_PARAMETER.match(name))
     print(f"{a.out}: {len(par.names)} parameters, {n} arm parameters at std {a.arm_std}")

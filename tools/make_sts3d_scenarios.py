@@ -59,7 +59,7 @@ AP_ON_ARMRESTS = [{"type": "ContactForce", "name": f"hand_on_armrest_{s}",
                    "pairs": [f"armrest_{s}"], "min_bw": 0.05, "max_bw": math.inf,
                    "stop_time": 1.2, "weight": AP_ON_ARMRESTS_WEIGHT} for s in "rl"]
 #: AP keeps its forearms off the thighs too (NO_PUSH at AS's weight): from TP_normal with
-#: its arm reflexes off, the arm search (results/AP_normal_quiet) kept 0.07-0.29 BW on each
+#: its arms' antagonist and trunk feedback off, the arm search (results/AP_normal_quiet) kept 0.07-0.29 BW on each
 #: armrest but leaned up to 1.15 BW per arm on the thighs, which is TP's strategy.
 #: AP rises later than TP at first: a fall test from 1.5 s ended its warm starts seated
 AP_FALL_AFTER = 2.0  # s

@@ -139,7 +139,9 @@ class ParameterSet(Mapping):
                    [p.min for p in parsed], [p.max for p in parsed])
 
     def copy(self) -> "ParameterSet":
-        return ParameterSet(self.names, self.mean, self.std, self.min, self.max, self.value)
+        """An independent copy (no array is shared with this set)."""
+        return ParameterSet(self.names, self.mean.copy(), self.std.copy(), self.min.copy(),
+                            self.max.copy(), self.value)
 
     # ------------------------------------------------------------------ Mapping
     def __getitem__(self, name: str) -> float:
