@@ -182,12 +182,14 @@ def scenario(base, strategy: str, condition: str):
 
 #: arm-search stages (stages/<S>_normal_arms.toml): the normal scenario, but the search
 #: stds come from the init .par, whose arm parameters tools/make_arm_search_init.py widens
-ARM_SEARCH = ("AC", "AS", "AP")
+#: AP_unloaded too: its knee load came down only where the arms push harder (the thesis's
+#: AP had the lowest knee load), and from AP_normal its run stalled at 7.34 BW (-5 %)
+ARM_SEARCH = (("AC", "normal"), ("AS", "normal"), ("AP", "normal"), ("AP", "unloaded"))
 
 
-def arm_search(normal, strategy: str):
-    return normal.with_changes(name=f"{strategy}_normal_arms", controller={
-        "use_init_std": True, "init": f"../init/{strategy}_normal_arms.par"})
+def arm_search(sc):
+    return sc.with_changes(name=f"{sc.name}_arms", controller={
+        "use_init_std": True, "init": f"../init/{sc.name}_arms.par"})
 
 
 #: the low seat in steps (m, seat top; normal 0.514, low 0.414): TP_normal's solution fell
@@ -223,8 +225,8 @@ def main() -> None:
             sc = scenario(base, s, c)
             (HERE / f"{sc.name}.toml").write_text(head.format(sc.name) + sc.to_toml())
             print(HERE / f"{sc.name}.toml")
-            if c == "normal" and s in ARM_SEARCH:
-                arms = arm_search(sc, s)
+            if (s, c) in ARM_SEARCH:
+                arms = arm_search(sc)
                 out = HERE / "stages" / f"{arms.name}.toml"
                 out.parent.mkdir(exist_ok=True)
                 out.write_text(head.format(arms.name) + arms.to_toml())
