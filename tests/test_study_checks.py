@@ -48,3 +48,5 @@ def test_force_filter_removes_contact_chatter_not_a_push():
     assert abs(f.max() - 0.3) < 0.03                          # the push survives
     assert f[np.abs(t - 0.5) < 0.05].max() < 0.3              # the spike does not
     assert np.allclose(force_filter(t[:5], push[:5]), push[:5])   # too short: unchanged
+    step = np.where((t > 1.0) & (t < 1.5), 0.2, 0.0)          # a contact that lets go
+    assert force_filter(t, step).min() >= 0.0

@@ -107,7 +107,8 @@ FORCE_CUTOFF_HZ = 20.0
 
 def force_filter(t: np.ndarray, y: np.ndarray, cutoff: float = FORCE_CUTOFF_HZ) -> np.ndarray:
     """Zero-lag 2nd-order Butterworth low-pass (applied forwards and backwards) of a force
-    sampled on the uniform grid ``t``; returned unchanged when too short to filter."""
+    magnitude sampled on the uniform grid ``t``, kept >= 0 (the filter rings slightly below
+    zero where a contact lets go); returned unchanged when too short to filter."""
     from scipy.signal import butter, filtfilt
     y = np.nan_to_num(np.asarray(y, dtype=float))
     if t.size < 16:
@@ -116,7 +117,7 @@ def force_filter(t: np.ndarray, y: np.ndarray, cutoff: float = FORCE_CUTOFF_HZ) 
     if cutoff >= fs / 2:
         return y
     b, a = butter(2, cutoff / (fs / 2))
-    return filtfilt(b, a, y, padlen=min(3 * max(len(a), len(b)), t.size - 1))
+    return np.maximum(filtfilt(b, a, y, padlen=min(3 * max(len(a), len(b)), t.size - 1)), 0.0)
 
 
 def push_off_forces(tr) -> dict:
