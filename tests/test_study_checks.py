@@ -50,3 +50,10 @@ def test_force_filter_removes_contact_chatter_not_a_push():
     assert np.allclose(force_filter(t[:5], push[:5]), push[:5])   # too short: unchanged
     step = np.where((t > 1.0) & (t < 1.5), 0.2, 0.0)          # a contact that lets go
     assert force_filter(t, step).min() >= 0.0
+
+
+def test_curves_of_a_run_that_is_no_solution_say_so():
+    from stsbio.study.figures import _style
+    assert _style("low", True)[0] == "low"
+    label, style = _style("low", False)
+    assert label == "low (not a solution)" and style["alpha"] < 1

@@ -93,9 +93,21 @@ def _events(ax, a) -> None:
                     va="bottom", fontsize=7)
 
 
-def strategy_curves(strategy, analyses: dict, group: str, path, ncols: int = 4) -> None:
+def _style(cond: str, solution: bool) -> tuple[str, dict]:
+    """A condition's label and line style; a replayed run that is no solution is drawn
+    faint and says so."""
+    st = dict(CONDITION_STYLE.get(cond, {}))
+    if solution:
+        return cond, st
+    st.update(alpha=0.4, linewidth=1.0)
+    return f"{cond} (not a solution)", st
+
+
+def strategy_curves(strategy, analyses: dict, group: str, path, ncols: int = 4,
+                    not_solutions=()) -> None:
     """One strategy's time-normalized curves of ``group``; ``analyses``: condition ->
-    Analysis (ST/SO lines of the normal seat, or of the first condition)."""
+    Analysis (ST/SO lines of the normal seat, or of the first condition); conditions in
+    ``not_solutions`` are drawn faint and labelled so."""
     cols = _columns(group, analyses)
     n = max(1, len(cols))
     nrows = int(math.ceil(n / ncols))
@@ -104,8 +116,8 @@ def strategy_curves(strategy, analyses: dict, group: str, path, ncols: int = 4) 
     ref = analyses.get("normal") or next(iter(analyses.values()))
     for ax, (c, label) in zip(axes, cols):
         for cond, a in analyses.items():
-            ax.plot(a.normalized.index, a.normalized[c], label=cond,
-                    **CONDITION_STYLE.get(cond, {}))
+            label, style = _style(cond, cond not in not_solutions)
+            ax.plot(a.normalized.index, a.normalized[c], label=label, **style)
         _events(ax, ref)
         ax.set_title(label, fontsize=9, pad=11)
         ax.set_xlim(0, 100)
@@ -128,8 +140,9 @@ F7_VARIABLES = (("lumbar_moment_Nm", "lumbar extension moment (Nm)"),
                 ("push_off_bw", "push-off, both arms (BW)"))
 
 
-def figure7(analyses: dict, strategies, path) -> None:
-    """Thesis Figure 7: rows = variables, columns = strategies, lines = conditions."""
+def figure7(analyses: dict, strategies, path, not_solutions=()) -> None:
+    """Thesis Figure 7: rows = variables, columns = strategies, lines = conditions; keys in
+    ``not_solutions`` (``"TP_low"``) are drawn faint and labelled so."""
     fig = Figure(figsize=(3.0 * len(strategies) + 0.5, 2.1 * len(F7_VARIABLES) + 0.6))
     axes = fig.subplots(len(F7_VARIABLES), len(strategies), squeeze=False)
     for j, s in enumerate(strategies):
@@ -139,8 +152,8 @@ def figure7(analyses: dict, strategies, path) -> None:
             for cond in ("normal", "low", "unloaded"):
                 a = analyses.get(f"{s}_{cond}")
                 if a is not None and c in a.normalized:
-                    ax.plot(a.normalized.index, a.normalized[c], label=cond,
-                            **CONDITION_STYLE[cond])
+                    label, style = _style(cond, f"{s}_{cond}" not in not_solutions)
+                    ax.plot(a.normalized.index, a.normalized[c], label=label, **style)
             if not ax.lines:
                 ax.text(0.5, 0.5, "not optimized yet", transform=ax.transAxes,
                         ha="center", va="center", fontsize=8, color="0.4")
@@ -151,7 +164,8 @@ def figure7(analyses: dict, strategies, path) -> None:
     # one legend for the figure, with every condition shown anywhere in it
     shown = {ln.get_label(): ln for ax in axes.ravel() for ln in ax.lines}
     if shown:
-        order = [c for c in ("normal", "low", "unloaded") if c in shown]
+        order = [c for c in ("normal", "low", "unloaded") for c in
+                 (c, f"{c} (not a solution)") if c in shown]
         fig.legend([shown[c] for c in order], order, fontsize=7, loc="upper right",
                    ncol=len(order), frameon=False)
     fig.supxlabel("rise (%)", fontsize=9)

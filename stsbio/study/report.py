@@ -207,10 +207,12 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
         if per:
             for g in figures.GROUPS:
                 rel = f"figures/{s}_{g}.png"
-                figures.strategy_curves(s, per, g, out / rel)
+                figures.strategy_curves(s, per, g, out / rel, not_solutions={
+                    c for c in per if failed.get(f"{s}_{c}")})
                 figs[f"curves_{s}_{g}"] = rel
     if analyses:
-        figures.figure7(analyses, study.strategies, out / "figures" / "figure7.png")
+        figures.figure7(analyses, study.strategies, out / "figures" / "figure7.png",
+                        not_solutions={k for k, f in failed.items() if f})
         figs["figure7"] = "figures/figure7.png"
     across = study_checks(analyses, study.strategies, failed)
     frame = table3_frame(study, analyses, states)
