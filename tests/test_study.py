@@ -215,3 +215,15 @@ def test_optimize_runs_a_conditions_stages_first(tmp_path):
     study_file.write_text(text.replace("AC_low_step.toml", "nope.toml"))
     with pytest.raises(ValueError, match="nope.toml"):
         load_study(study_file)
+
+
+def test_curve_titles_name_the_variables(planar_report, tmp_path):
+    from stsbio.study import figures
+    study, out, rep = planar_report
+    a = rep["analyses"][study.conditions[0].key]
+    fig = figures.strategy_curves("AC", {"normal": a}, "forces", tmp_path / "f.png",
+                                  not_solutions={"normal"})
+    titles = [ax.get_title() for ax in fig.axes if ax.get_visible()]
+    assert titles and all(t in figures.FORCES.values() for t in titles), titles
+    labels = [ln.get_label() for ln in fig.axes[0].lines if not ln.get_label().startswith("_")]
+    assert labels == ["normal (not a solution)"]

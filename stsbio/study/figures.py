@@ -104,7 +104,7 @@ def _style(cond: str, solution: bool) -> tuple[str, dict]:
 
 
 def strategy_curves(strategy, analyses: dict, group: str, path, ncols: int = 4,
-                    not_solutions=()) -> None:
+                    not_solutions=()) -> Figure:
     """One strategy's time-normalized curves of ``group``; ``analyses``: condition ->
     Analysis (ST/SO lines of the normal seat, or of the first condition); conditions in
     ``not_solutions`` are drawn faint and labelled so."""
@@ -116,8 +116,8 @@ def strategy_curves(strategy, analyses: dict, group: str, path, ncols: int = 4,
     ref = analyses.get("normal") or next(iter(analyses.values()))
     for ax, (c, label) in zip(axes, cols):
         for cond, a in analyses.items():
-            label, style = _style(cond, cond not in not_solutions)
-            ax.plot(a.normalized.index, a.normalized[c], label=label, **style)
+            name, style = _style(cond, cond not in not_solutions)
+            ax.plot(a.normalized.index, a.normalized[c], label=name, **style)
         _events(ax, ref)
         ax.set_title(label, fontsize=9, pad=11)
         ax.set_xlim(0, 100)
@@ -132,6 +132,7 @@ def strategy_curves(strategy, analyses: dict, group: str, path, ncols: int = 4,
     fig.suptitle(f"{strategy}: {group} over the rise", fontsize=10)
     fig.tight_layout()
     save_figure(fig, path)
+    return fig
 
 
 F7_VARIABLES = (("lumbar_moment_Nm", "lumbar extension moment (Nm)"),
