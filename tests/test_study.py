@@ -227,3 +227,12 @@ def test_curve_titles_name_the_variables(planar_report, tmp_path):
     assert titles and all(t in figures.FORCES.values() for t in titles), titles
     labels = [ln.get_label() for ln in fig.axes[0].lines if not ln.get_label().startswith("_")]
     assert labels == ["normal (not a solution)"]
+
+
+def test_figure7_rows_name_the_variables(planar_report, tmp_path):
+    from stsbio.study import figures
+    study, out, rep = planar_report
+    key = study.conditions[0].key
+    fig = figures.figure7({key: rep["analyses"][key]}, ["AC"], tmp_path / "f7.png",
+                          not_solutions={key})
+    assert [ax.get_ylabel() for ax in fig.axes] == [lab for _, lab in figures.F7_VARIABLES]

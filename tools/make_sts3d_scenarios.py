@@ -1,5 +1,6 @@
 """Write the 3-D study's 12 scenarios (4 strategies x 3 conditions) from studies/sts3d/base.toml,
-and the arm-search stage scenarios (stages/<S>_normal_arms.toml for AC, AS and AP).
+and the stage scenarios in stages/: the arm searches (<S>_<condition>_arms.toml, ARM_SEARCH)
+and the low seat in steps (<S>_low_<mm>.toml, LOW_SEAT_STEPS).
 
     python tools/make_sts3d_scenarios.py
 
@@ -59,8 +60,9 @@ AP_ON_ARMRESTS = [{"type": "ContactForce", "name": f"hand_on_armrest_{s}",
                    "pairs": [f"armrest_{s}"], "min_bw": 0.05, "max_bw": math.inf,
                    "stop_time": 1.2, "weight": AP_ON_ARMRESTS_WEIGHT} for s in "rl"]
 #: AP keeps its forearms off the thighs too (NO_PUSH at AS's weight): from TP_normal with
-#: its arms' antagonist and trunk feedback off, the arm search (results/AP_normal_quiet) kept 0.07-0.29 BW on each
-#: armrest but leaned up to 1.15 BW per arm on the thighs, which is TP's strategy.
+#: its arms' antagonist and trunk feedback off, the arm search (results/AP_normal_quiet)
+#: kept 0.07-0.29 BW on each armrest but leaned up to 1.15 BW per arm on the thighs, which
+#: is TP's strategy.
 #: AP rises later than TP at first: a fall test from 1.5 s ended its warm starts seated
 AP_FALL_AFTER = 2.0  # s
 #: AC's crossed forearms, and AS's swinging arms, must not lean on the thighs: AC's stage 19
@@ -137,6 +139,7 @@ STANDS_THROUGH = {"type": "PelvisHeight", "name": "stands_through", "min_height"
 GRF_LIMIT = {"type": "GroundReactionForce", "name": "GRF_limit", "max_bw": 1.75,
              "aggregate": "max", "weight": 1000.0}
 
+
 def scenario(base, strategy: str, condition: str):
     seat = "low" if condition == "low" else "normal"
     measures = list(base.measures)
@@ -151,12 +154,11 @@ def scenario(base, strategy: str, condition: str):
                                  "max_deg": round(a + AC_ARM_HALF_RANGE_DEG, 1)})
     if strategy == "AS":
         measures += [dict(m) for m in AS_SWING]
-    if strategy == "AC":
-        measures.append(dict(NO_PUSH, weight=AC_NO_PUSH_WEIGHT))
     if strategy == "AP":
         measures += [dict(m) for m in AP_ON_ARMRESTS]
-    if strategy in ("AS", "AP"):
-        measures.append(dict(NO_PUSH, weight=AS_NO_PUSH_WEIGHT))
+    if strategy in ("AC", "AS", "AP"):   # every arm strategy but TP keeps off the legs
+        measures.append(dict(NO_PUSH, weight=AC_NO_PUSH_WEIGHT if strategy == "AC"
+                             else AS_NO_PUSH_WEIGHT))
     if condition == "unloaded":
         measures.append(dict(KNEE_LOAD))
     measures.append(dict(STANDS_THROUGH))
@@ -220,22 +222,21 @@ def main() -> None:
     base = load_scenario(HERE / "base.toml")
     head = ("# {}: written by tools/make_sts3d_scenarios.py from base.toml; "
             "edit those, not this file.\n")
+
+    def write(sc, folder):
+        out = folder / f"{sc.name}.toml"
+        out.parent.mkdir(exist_ok=True)
+        out.write_text(head.format(sc.name) + sc.to_toml())
+        print(out)
     for s in STRATEGIES:
         for c in CONDITIONS:
             sc = scenario(base, s, c)
-            (HERE / f"{sc.name}.toml").write_text(head.format(sc.name) + sc.to_toml())
-            print(HERE / f"{sc.name}.toml")
+            write(sc, HERE)
             if (s, c) in ARM_SEARCH:
-                arms = arm_search(sc)
-                out = HERE / "stages" / f"{arms.name}.toml"
-                out.parent.mkdir(exist_ok=True)
-                out.write_text(head.format(arms.name) + arms.to_toml())
-                print(out)
+                write(arm_search(sc), HERE / "stages")
             if c == "low":
                 for st in low_seat_steps(sc, s):
-                    out = HERE / "stages" / f"{st.name}.toml"
-                    out.write_text(head.format(st.name) + st.to_toml())
-                    print(out)
+                    write(st, HERE / "stages")
 
 
 if __name__ == "__main__":

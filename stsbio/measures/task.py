@@ -22,9 +22,10 @@ class PelvisHeight(Measure):
     numerical failure (NaN, blow-up) it counts as the whole ``min_height``, since the last
     heights of a run-away state mean nothing (a blow-up that threw the pelvis up would
     otherwise cost nothing).  With ``aggregate = "max"`` the value is the largest shortfall
-    instead (the time not reached counting with that last one): a brief dip below the
-    height, which a time-average hides, then costs as much as a long one (the report's
-    "stands" judges the lowest height)."""
+    instead: a brief dip below the height, which a time-average hides, then costs as much
+    as a long one (the report's "stands" judges the lowest height), and a run that ended
+    before ``stop_time`` (a fall, even a forward one with the pelvis still high) costs the
+    whole ``min_height`` (CMA-ES ranks, so the other measures still order the falls)."""
 
     min_height: float = 0.88
     start_time: float = 1.5

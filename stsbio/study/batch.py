@@ -2,11 +2,11 @@
 
 Normal-seat conditions run first; the low-seat and knee-unloading ones warm-start from
 ``results/<S>_normal/best.par`` (their scenario's ``init``).  A condition's ``stages`` (the
-low seat lowered in steps) run before it, each into ``results/<stage name>`` for its own
-``[optimizer] max_generations``, and the condition starts from the last one's best.  Each condition's folder gets
-``command.txt`` (the command, appended per session) and ``wall_time`` (seconds, summed over
-sessions); rerunning the same command resumes from the checkpoints, and a finished
-condition is skipped.
+low seat lowered in steps) run before it, each into ``results/<stage name>`` with its own
+``[optimizer]`` settings, and the condition starts from the last one's best.  Each folder
+gets ``command.txt`` (the command, appended per session) and ``wall_time`` (seconds, summed
+over sessions); rerunning the same command resumes from the checkpoints, and a finished
+condition or stage is skipped.
 """
 from __future__ import annotations
 

@@ -141,7 +141,7 @@ F7_VARIABLES = (("lumbar_moment_Nm", "lumbar extension moment (Nm)"),
                 ("push_off_bw", "push-off, both arms (BW)"))
 
 
-def figure7(analyses: dict, strategies, path, not_solutions=()) -> None:
+def figure7(analyses: dict, strategies, path, not_solutions=()) -> Figure:
     """Thesis Figure 7: rows = variables, columns = strategies, lines = conditions; keys in
     ``not_solutions`` (``"TP_low"``) are drawn faint and labelled so."""
     fig = Figure(figsize=(3.0 * len(strategies) + 0.5, 2.1 * len(F7_VARIABLES) + 0.6))
@@ -153,8 +153,8 @@ def figure7(analyses: dict, strategies, path, not_solutions=()) -> None:
             for cond in ("normal", "low", "unloaded"):
                 a = analyses.get(f"{s}_{cond}")
                 if a is not None and c in a.normalized:
-                    label, style = _style(cond, f"{s}_{cond}" not in not_solutions)
-                    ax.plot(a.normalized.index, a.normalized[c], label=label, **style)
+                    name, style = _style(cond, f"{s}_{cond}" not in not_solutions)
+                    ax.plot(a.normalized.index, a.normalized[c], label=name, **style)
             if not ax.lines:
                 ax.text(0.5, 0.5, "not optimized yet", transform=ax.transAxes,
                         ha="center", va="center", fontsize=8, color="0.4")
@@ -174,3 +174,4 @@ def figure7(analyses: dict, strategies, path, not_solutions=()) -> None:
                  "GRF and push-off both sides)", fontsize=9)
     fig.tight_layout()
     save_figure(fig, path)
+    return fig
