@@ -117,6 +117,19 @@ def test_dof_range_in_degrees_and_time_window(model):
         DofRange(dof="elbow").value(make_rec(model, t, q))
 
 
+def test_dof_range_max_counts_a_brief_excursion_in_full(model):
+    """aggregate max: a 0.1 s excursion 6 deg out costs 36 (as an AC elbow leaving its range), which the time-average hides."""
+    t = np.linspace(0, 2, 201)
+    q = np.zeros((t.size, model.n_coordinates))
+    q[(t > 1.0) & (t <= 1.1), model.coordinate("knee_angle_r")] = np.radians(16.0)
+    peak = DofRange(dof="knee_angle_r", min_deg=-10, max_deg=10, aggregate="max")
+    mean = DofRange(dof="knee_angle_r", min_deg=-10, max_deg=10)
+    assert peak.value(make_rec(model, t, q)) == pytest.approx(36.0)
+    assert 0 < mean.value(make_rec(model, t, q)) < 3.0
+    with pytest.raises(ValueError, match="aggregate 'peak'"):
+        DofRange(dof="knee_angle_r", aggregate="peak")
+
+
 def test_dof_range_of_a_sum_of_dofs(model):
     """The trunk's global lean: pelvis tilt plus lumbar extension."""
     t = np.linspace(0, 2, 201)

@@ -35,6 +35,11 @@ AC_ARM_HALF_RANGE_DEG = 10.0
 #: per deg^2 outside the range (time-averaged): the AC arms drifted 26 deg at 0.01 and
 #: their elbows 29 deg at 0.1 (curriculum stage 7); at 1.0 an elbow still moved 16 deg (stage 15)
 AC_ARM_WEIGHT = 2.0
+#: ... and the largest excursion (deg^2 beyond +-13 deg, aggregate max): AC's arm-search
+#: runs 5 and 5b (395 generations) stood with arms crossed on average but one arm angle
+#: 18-19 deg away from the seated one for a moment, which the time-average charged 2-26
+AC_ARM_PEAK_HALF_RANGE_DEG = 13.0
+AC_ARM_PEAK_WEIGHT = 5.0
 #: per-strategy controller settings over base.toml's.  AC: three states (lean, rise, stand),
 #: warm-started from the curriculum (curriculum/runs/README.md): stage 7's lean and rise
 #: states with stage 12's quiet stand state (tools/make_state_inits.py three).
@@ -70,8 +75,9 @@ AP_FALL_AFTER = 2.0  # s
 #: (counted as push-off by the report).  The peak above 0.02 BW, per BW (averaged at
 #: weight 300, AC stage 21, a 0.7 BW peak cost only 8).
 #: AC's arm-search runs (curriculum/runs/AC_normal_arms_run1) kept 0.18 BW per arm on the
-#: thighs at weight 100 (29 of 188), so AC's weighs 3 times more, as AS's
-AC_NO_PUSH_WEIGHT = 300.0
+#: thighs at weight 100 (29 of 188), so AC's weighed 3 times more, as AS's; at 300 runs 5
+#: and 5b still leaned 0.08-0.17 BW on them (50 of 190), a cheap push-off, so 2000
+AC_NO_PUSH_WEIGHT = 2000.0
 NO_PUSH = {"type": "ContactForce", "name": "arms_on_legs",
               "pairs": ["arm_body_r", "arm_body_l"], "exclude": ["torso"], "max_bw": 0.02,
               "aggregate": "max", "weight": 100.0}
@@ -152,6 +158,10 @@ def scenario(base, strategy: str, condition: str):
                 measures.append({"type": "DofRange", "dof": c, "weight": AC_ARM_WEIGHT,
                                  "min_deg": round(a - AC_ARM_HALF_RANGE_DEG, 1),
                                  "max_deg": round(a + AC_ARM_HALF_RANGE_DEG, 1)})
+                measures.append({"type": "DofRange", "name": f"{c}_peak", "dof": c,
+                                 "weight": AC_ARM_PEAK_WEIGHT, "aggregate": "max",
+                                 "min_deg": round(a - AC_ARM_PEAK_HALF_RANGE_DEG, 1),
+                                 "max_deg": round(a + AC_ARM_PEAK_HALF_RANGE_DEG, 1)})
     if strategy == "AS":
         measures += [dict(m) for m in AS_SWING]
     if strategy == "AP":

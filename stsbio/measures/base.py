@@ -19,7 +19,8 @@ import numpy as np
 
 _trapezoid = getattr(np, "trapezoid", None) or np.trapz  # numpy 2 renamed it
 
-__all__ = ["Measure", "RangePenalty", "time_average", "aggregate", "AGGREGATES"]
+__all__ = ["Measure", "RangePenalty", "time_average", "aggregate", "check_aggregate",
+           "AGGREGATES"]
 
 
 @dataclass
@@ -49,6 +50,13 @@ def aggregate(t: np.ndarray, y: np.ndarray, how: str = "mean") -> float:
     if how == "sum":
         return float(_trapezoid(y, t)) if y.size > 1 else 0.0
     raise ValueError(f"aggregate {how!r}: expected one of {AGGREGATES}")
+
+
+def check_aggregate(m: "Measure") -> None:
+    """A measure's ``aggregate`` must be one of AGGREGATES (its name is in the error)."""
+    if m.aggregate not in AGGREGATES:
+        raise ValueError(f"measure {m.name!r}: aggregate {m.aggregate!r}: expected one of "
+                         f"{AGGREGATES}")
 
 
 def time_average(t: np.ndarray, y: np.ndarray) -> float:

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .base import AGGREGATES, Measure, RangePenalty, aggregate
+from .base import Measure, RangePenalty, aggregate, check_aggregate
 from .record import contact_selected
 
 __all__ = ["JointLoad", "GroundReactionForce", "ContactForce"]
@@ -33,7 +33,7 @@ class JointLoad(Measure):
     def __post_init__(self):
         self.joints = tuple(self.joints)
         super().__post_init__()
-        _check_aggregate(self)
+        check_aggregate(self)
 
     def load_bw(self, rec) -> tuple[np.ndarray, np.ndarray]:
         """(times (j,), |F| / BW (j, n_joints)) of the sampled loads in the window."""
@@ -74,7 +74,7 @@ class GroundReactionForce(Measure):
 
     def __post_init__(self):
         super().__post_init__()
-        _check_aggregate(self)
+        check_aggregate(self)
 
     def grf_bw(self, rec) -> np.ndarray:
         return rec.grf[:, 1] / rec.body_weight
@@ -114,7 +114,7 @@ class ContactForce(Measure):
     def __post_init__(self):
         self.pairs, self.exclude = tuple(self.pairs), tuple(self.exclude)
         super().__post_init__()
-        _check_aggregate(self)
+        check_aggregate(self)
         if not self.pairs:
             raise ValueError(f"measure {self.name!r}: ContactForce needs pairs")
 
@@ -135,8 +135,3 @@ class ContactForce(Measure):
                            squared_penalty=self.squared_penalty)
         return aggregate(rec.t[w], pen(self.force_bw(rec)[w]), self.aggregate)
 
-
-def _check_aggregate(m: Measure) -> None:
-    if m.aggregate not in AGGREGATES:
-        raise ValueError(f"measure {m.name!r}: aggregate {m.aggregate!r}: expected one of "
-                         f"{AGGREGATES}")

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..simulation.loop import ENDED_ON_PURPOSE
-from .base import Measure, RangePenalty, time_average
+from .base import Measure, RangePenalty, aggregate, check_aggregate, time_average
 
 __all__ = ["PelvisHeight", "Survival", "DofRange"]
 
@@ -85,7 +85,10 @@ class DofRange(Measure):
     """A coordinate kept within [min_deg, max_deg] (degrees; translations in m): the
     time-average of SCONE's range penalty on E in degrees.  With ``dofs`` instead of
     ``dof``, the range holds for the sum of those rotational coordinates: a body's global
-    sagittal orientation, e.g. the trunk's ``["pelvis_tilt", "lumbar_extension"]``."""
+    sagittal orientation, e.g. the trunk's ``["pelvis_tilt", "lumbar_extension"]``.  With
+    ``aggregate = "max"`` the value is the largest penalty instead: a brief excursion, which
+    a time-average hides, costs as much as a long one (the report's "keeps the arms crossed"
+    judges the largest change)."""
 
     dof: str = ""
     dofs: tuple = ()
@@ -93,6 +96,7 @@ class DofRange(Measure):
     max_deg: float = math.inf
     abs_penalty: float = 0.0
     squared_penalty: float = 1.0
+    aggregate: str = "mean"
 
     kind = "DofRange"
 
@@ -103,6 +107,7 @@ class DofRange(Measure):
         super().__post_init__()
         if bool(self.dof) == bool(self.dofs):
             raise ValueError(f"DofRange {self.name!r} needs a dof or a list of dofs (not both)")
+        check_aggregate(self)
 
     def value(self, rec) -> float:
         names = list(rec.model.coordinate_names)
@@ -122,4 +127,4 @@ class DofRange(Measure):
                 x = np.degrees(x)
         w = self._window(rec)
         pen = RangePenalty(self.min_deg, self.max_deg, self.abs_penalty, self.squared_penalty)
-        return time_average(rec.t[w], pen(x[w]))
+        return aggregate(rec.t[w], pen(x[w]), self.aggregate)
