@@ -236,3 +236,21 @@ def test_figure7_rows_name_the_variables(planar_report, tmp_path):
     fig = figures.figure7({key: rep["analyses"][key]}, ["AC"], tmp_path / "f7.png",
                           not_solutions={key})
     assert [ax.get_ylabel() for ax in fig.axes] == [lab for _, lab in figures.F7_VARIABLES]
+
+
+def test_table3_push_off_is_where_each_strategy_pushes():
+    """AP's push-off (total and per arm) is its armrest force, TP's its thigh push; AC and
+    AS report none, even where their forearms touched the thighs."""
+    from types import SimpleNamespace
+    from stsbio.study.table3 import table3_frame
+    study = load_study("sts3d")
+    m = {"peak_push_off_bw": 0.5, "peak_push_off_r_bw": 0.3, "peak_push_off_l_bw": 0.2,
+         "peak_armrest_bw": 0.35, "peak_armrest_r_bw": 0.18, "peak_armrest_l_bw": 0.17}
+    keys = ("AP_normal", "TP_normal", "AC_normal")
+    t3 = table3_frame(study, {k: SimpleNamespace(metrics=m) for k in keys},
+                      {c.key: "replayed" for c in study.conditions})
+    row = {f"{r.strategy}_{r.condition}": r for r in t3.itertuples()}
+    ap, tp, ac = (row[k] for k in keys)
+    assert (ap.peak_push_off_bw, ap.peak_push_off_r_bw, ap.peak_push_off_l_bw) == (0.35, 0.18, 0.17)
+    assert (tp.peak_push_off_bw, tp.peak_push_off_r_bw, tp.peak_push_off_l_bw) == (0.5, 0.3, 0.2)
+    assert math.isnan(ac.peak_push_off_bw) and math.isnan(ac.peak_push_off_r_bw)

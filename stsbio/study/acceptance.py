@@ -11,7 +11,7 @@ from typing import Optional
 
 import numpy as np
 
-__all__ = ["Check", "solution_checks", "study_checks", "STAND_HEIGHT"]
+__all__ = ["Check", "solution_checks", "study_checks", "STAND_HEIGHT", "PUSH_OFF_METRIC"]
 
 STAND_HEIGHT = 0.88          # m, pelvis, from STAND_FROM to the end
 STAND_FROM = 1.5             # s
@@ -21,6 +21,9 @@ ENERGY_RANGE = (500.0, 2000.0)  # J per rise
 SHOULDER_FLEX_MIN = 10.0     # deg of arm_flex gained during the rise (AS)
 CROSSED_HALF_RANGE = 15.0    # deg around the seated arm angles (AC)
 NO_SUPPORT = ("AC", "AS")    # strategies whose arms must not push on the legs or chair
+#: the push-off of the strategies that push (metric prefix, where): AP pushes off the
+#: armrests (the thesis measured it there), TP off the thighs (its chair has no armrests)
+PUSH_OFF_METRIC = {"AP": ("peak_armrest", "on the armrests"), "TP": ("peak_push_off", "push-off")}
 KNEE_UNLOAD = 0.20           # at least 20 % less peak knee load when unloaded
 UPRIGHT_MAX = 30.0           # deg from upright at the end (OpenCap STS1 stands at about -15)
 TRUNK_CHAIN = ("pelvis_tilt", "lumbar_extension", "thorax_extension")
@@ -123,10 +126,8 @@ def solution_checks(a) -> list:
                      f"{k:.2f} BW"))
     s = rp.condition.strategy
     names = list(model.coordinate_names)
-    if s in ("AP", "TP"):
-        # AP pushes off the armrests; TP off the thighs (its chair has no armrests)
-        key, where = (("peak_armrest", "on the armrests") if s == "AP"
-                      else ("peak_push_off", "push-off"))
+    if s in PUSH_OFF_METRIC:
+        key, where = PUSH_OFF_METRIC[s]
         r, l = m[f"{key}_r_bw"], m[f"{key}_l_bw"]
         out.append(Check("uses the hands", f"peak {where} >= {PUSH_OFF_MIN} BW per arm",
                          bool(min(r, l) >= PUSH_OFF_MIN), f"right {r:.3f}, left {l:.3f} BW"))

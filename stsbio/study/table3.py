@@ -14,6 +14,7 @@ import math
 import pandas as pd
 
 from ..atomic import atomic_write_text
+from .acceptance import PUSH_OFF_METRIC
 
 __all__ = ["THESIS_TABLE3", "THESIS_SOURCE", "table3_frame", "write_table3", "table3_html"]
 
@@ -53,19 +54,20 @@ def table3_frame(study, analyses: dict, states: dict) -> pd.DataFrame:
         a = analyses.get(c.key)
         e, p, k = _thesis(c.thesis) if study.show_thesis else (math.nan,) * 3
         m = a.metrics if a is not None else {}
-        arms = c.strategy in ("AP", "TP")
+        push = PUSH_OFF_METRIC.get(c.strategy, (None,))[0]
+
+        def pushed(side=""):
+            return m.get(f"{push}{side}_bw", math.nan) if push else math.nan
         rows.append({
             "strategy": c.strategy, "condition": c.condition, "solution": states[c.key],
             "metabolic_energy_J": m.get("metabolic_energy_J", math.nan),
             "thesis_metabolic_energy_J": e,
-            # AP's push-off is its armrest force (the thesis measured it there)
-            "peak_push_off_bw": (m.get("peak_armrest_bw", math.nan) if c.strategy == "AP"
-                                 else m.get("peak_push_off_bw", math.nan)) if arms else math.nan,
+            "peak_push_off_bw": pushed(),
             "thesis_peak_push_off_bw": p,
             "peak_knee_load_bw": m.get("peak_knee_load_bw", math.nan),
             "thesis_peak_knee_load_bw": k,
-            "peak_push_off_r_bw": m.get("peak_push_off_r_bw", math.nan),
-            "peak_push_off_l_bw": m.get("peak_push_off_l_bw", math.nan),
+            "peak_push_off_r_bw": pushed("_r"),
+            "peak_push_off_l_bw": pushed("_l"),
             "metabolic_energy_sim_J": m.get("metabolic_energy_sim_J", math.nan),
             "peak_grf_bw": m.get("peak_grf_bw", math.nan),
             "thesis_row": c.thesis or "",
