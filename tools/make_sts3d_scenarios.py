@@ -30,8 +30,11 @@ HERE = Path(__file__).resolve().parents[1] / "studies" / "sts3d"
 STRATEGIES = ("AC", "AS", "AP", "TP")
 CONDITIONS = ("normal", "low", "unloaded")
 ARM_DOFS = ("arm_flex", "arm_add", "arm_rot", "elbow_flex")
-#: the report accepts +-15 deg; the measure's window is narrower to leave a margin
-AC_ARM_HALF_RANGE_DEG = 10.0
+#: the report accepts +-15 deg; the measure's window is narrower to leave a margin.  The
+#: humerus rotation's is narrower still: holding the seated arm angles, run 5's best lean
+#: keeps the forearms 17-53 mm off the thighs, but its humeri rotated out 13-17 deg as the
+#: trunk leant, lowering the forearms onto the opposite thighs (0.08-0.17 BW)
+AC_ARM_HALF_RANGE_DEG = {"arm_flex": 10.0, "arm_add": 10.0, "arm_rot": 5.0, "elbow_flex": 10.0}
 #: per deg^2 outside the range (time-averaged): the AC arms drifted 26 deg at 0.01 and
 #: their elbows 29 deg at 0.1 (curriculum stage 7); at 1.0 an elbow still moved 16 deg (stage 15)
 AC_ARM_WEIGHT = 2.0
@@ -156,8 +159,8 @@ def scenario(base, strategy: str, condition: str):
                 c = f"{d}_{side}"
                 a = math.degrees(q[c])
                 measures.append({"type": "DofRange", "dof": c, "weight": AC_ARM_WEIGHT,
-                                 "min_deg": round(a - AC_ARM_HALF_RANGE_DEG, 1),
-                                 "max_deg": round(a + AC_ARM_HALF_RANGE_DEG, 1)})
+                                 "min_deg": round(a - AC_ARM_HALF_RANGE_DEG[d], 1),
+                                 "max_deg": round(a + AC_ARM_HALF_RANGE_DEG[d], 1)})
                 measures.append({"type": "DofRange", "name": f"{c}_peak", "dof": c,
                                  "weight": AC_ARM_PEAK_WEIGHT, "aggregate": "max",
                                  "min_deg": round(a - AC_ARM_PEAK_HALF_RANGE_DEG, 1),
