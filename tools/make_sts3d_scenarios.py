@@ -38,6 +38,9 @@ AC_ARM_HALF_RANGE_DEG = {"arm_flex": 10.0, "arm_add": 10.0, "arm_rot": 5.0, "elb
 #: per deg^2 outside the range (time-averaged): the AC arms drifted 26 deg at 0.01 and
 #: their elbows 29 deg at 0.1 (curriculum stage 7); at 1.0 an elbow still moved 16 deg (stage 15)
 AC_ARM_WEIGHT = 2.0
+#: the humerus rotation's, 10 times more: at 2.0 run 7 (129 generations) still rotated the
+#: humeri out 7-13 deg through the lean (the range cost 15-20, the thigh contact 220)
+AC_ARM_WEIGHTS = {"arm_rot": 20.0}
 #: ... and the largest excursion (deg^2 beyond +-13 deg, aggregate max): AC's arm-search
 #: runs 5 and 5b (395 generations) stood with arms crossed on average but one arm angle
 #: 18-19 deg away from the seated one for a moment, which the time-average charged 2-26
@@ -158,7 +161,8 @@ def scenario(base, strategy: str, condition: str):
             for d in ARM_DOFS:
                 c = f"{d}_{side}"
                 a = math.degrees(q[c])
-                measures.append({"type": "DofRange", "dof": c, "weight": AC_ARM_WEIGHT,
+                measures.append({"type": "DofRange", "dof": c,
+                                 "weight": AC_ARM_WEIGHTS.get(d, AC_ARM_WEIGHT),
                                  "min_deg": round(a - AC_ARM_HALF_RANGE_DEG[d], 1),
                                  "max_deg": round(a + AC_ARM_HALF_RANGE_DEG[d], 1)})
                 measures.append({"type": "DofRange", "name": f"{c}_peak", "dof": c,
