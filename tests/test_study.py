@@ -227,6 +227,11 @@ def test_curve_titles_name_the_variables(planar_report, tmp_path):
     assert titles and all(t in figures.FORCES.values() for t in titles), titles
     labels = [ln.get_label() for ln in fig.axes[0].lines if not ln.get_label().startswith("_")]
     assert labels == ["normal (not a solution)"]
+    assert fig._suptitle.get_text() == "AC: forces over the rise"
+    # with two conditions the ST/SO lines are the normal seat's, and the title says so
+    two = figures.strategy_curves("AC", {"unloaded": a, "normal": a}, "forces",
+                                  tmp_path / "f2.png")
+    assert two._suptitle.get_text().endswith("(ST, SO: normal)")
 
 
 def test_figure7_rows_name_the_variables(planar_report, tmp_path):

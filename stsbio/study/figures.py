@@ -113,7 +113,8 @@ def strategy_curves(strategy, analyses: dict, group: str, path, ncols: int = 4,
     nrows = int(math.ceil(n / ncols))
     fig = Figure(figsize=(3.2 * min(n, ncols), 2.5 * nrows + 0.6))
     axes = np.atleast_1d(fig.subplots(nrows, min(n, ncols), squeeze=False)).ravel()
-    ref = analyses.get("normal") or next(iter(analyses.values()))
+    ref_cond = "normal" if "normal" in analyses else next(iter(analyses))
+    ref = analyses[ref_cond]
     for ax, (c, label) in zip(axes, cols):
         for cond, a in analyses.items():
             name, style = _style(cond, cond not in not_solutions)
@@ -129,7 +130,9 @@ def strategy_curves(strategy, analyses: dict, group: str, path, ncols: int = 4,
         ax.set_visible(False)
     axes[0].legend(fontsize=7, loc="best")
     fig.supxlabel("rise (%)", fontsize=9)
-    fig.suptitle(f"{strategy}: {group} over the rise", fontsize=10)
+    # the lines mark one condition's events: say whose where others are drawn too
+    whose = f" (ST, SO: {ref_cond})" if len(analyses) > 1 else ""
+    fig.suptitle(f"{strategy}: {group} over the rise{whose}", fontsize=10)
     fig.tight_layout()
     save_figure(fig, path)
     return fig
