@@ -40,8 +40,9 @@ AC_ARM_HALF_RANGE_DEG = {"arm_flex": 10.0, "arm_add": 10.0, "arm_rot": 5.0, "elb
 AC_ARM_WEIGHT = 2.0
 #: the humerus rotation's, 10 times more: at 2.0 run 7 (129 generations) still rotated the
 #: humeri out 7-13 deg through the lean (the range cost 15-20, the thigh contact 220).  At
-#: 20 (run 8) the humeri held, but adduction and flexion then lowered the forearms onto
-#: the thighs instead: the seated pose clears them by only 17 mm in the deepest lean
+#: 20 (run 8, 30 generations) they still rotated out up to 12 deg and pressed harder
+#: (0.18 BW): the seated pose clears the thighs by only 16 mm in the deepest lean, about
+#: 4 deg of humerus rotation for a 25 cm forearm (tools/arm_thigh_clearance.py)
 AC_ARM_WEIGHTS = {"arm_rot": 20.0}
 #: ... and the largest excursion (deg^2 beyond +-13 deg, aggregate max): AC's arm-search
 #: runs 5 and 5b (395 generations) stood with arms crossed on average but one arm angle
