@@ -37,7 +37,7 @@ from .pose_recipes import RECIPES, STRATEGIES, HandTarget, SeatedPoseRecipe
 from .spec import ContactCapsuleSpec, ContactSphereSpec, ModelSpec
 
 __all__ = ["SeatedPoseRecipe", "HandTarget", "RECIPES", "STRATEGIES", "seated_pose",
-           "standing_pose", "default_chair", "capsule_axis"]
+           "standing_pose", "default_chair", "capsule_axis", "contact_segment", "contact_gap"]
 
 
 def _spec_of(model: Union[str, Path, ModelSpec]) -> ModelSpec:
@@ -106,6 +106,28 @@ def capsule_axis(model, state, g: ContactCapsuleSpec, n: int = 2) -> np.ndarray:
     loc = np.asarray(g.location, float)
     pts = [loc + t * ax for t in np.linspace(-1.0, 1.0, n)]
     return station_positions(model, state, [g.body] * n, pts)
+
+
+def contact_segment(model, state, g) -> tuple[np.ndarray, np.ndarray, float]:
+    """(a, b, radius): a contact capsule's axis end points in ground, or a sphere's centre
+    twice (a segment of zero length)."""
+    if isinstance(g, ContactSphereSpec):
+        from .kinematics import station_positions
+        c = station_positions(model, state, g.body, g.location)[0]
+        return c, c, g.radius
+    if not isinstance(g, ContactCapsuleSpec):
+        raise TypeError(f"contact geometry {g.name!r}: a sphere or capsule, not "
+                        f"{type(g).__name__}")
+    a, b = capsule_axis(model, state, g)
+    return a, b, g.radius
+
+
+def contact_gap(model, state, ga, gb) -> float:
+    """Surface distance (m; negative: penetration) between two contact spheres/capsules."""
+    from .geometry import segment_distance
+    a0, a1, ra = contact_segment(model, state, ga)
+    b0, b1, rb = contact_segment(model, state, gb)
+    return segment_distance(a0, a1, b0, b1) - ra - rb
 
 
 def _lowest_over(model, state, geo, x_range) -> tuple[float, float]:

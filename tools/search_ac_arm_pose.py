@@ -36,13 +36,10 @@ from scipy.optimize import minimize
 
 from stsbio.compile import compile_model
 from stsbio.control.pathways import UPPER_LIMB_GROUPS
-from stsbio.geometry import segment_distance
-from stsbio.kinematics import station_positions
 from stsbio.muscles import MuscleParameters
 from stsbio.muscles.degroote_fregly_2016 import _fiber_geometry
 from stsbio.paths import path_lengths
-from stsbio.poses import _spec_of, capsule_axis, seated_pose
-from stsbio.spec import ContactSphereSpec
+from stsbio.poses import _spec_of, contact_gap, contact_segment, seated_pose
 
 #: (pelvis tilt, lumbar extension, hip flexion) in deg: leans of curriculum stages 19-22
 LEANS = ((12.0, -77.0, 59.0), (21.0, -74.0, 49.0), (-3.0, -68.0, 72.0), (5.0, -85.0, 65.0))
@@ -72,16 +69,10 @@ class Pose:
         return st
 
     def segment(self, st, name):
-        g = self.geo[name]
-        if isinstance(g, ContactSphereSpec):
-            c = station_positions(self.model, st, g.body, g.location)[0]
-            return c, c, g.radius
-        a, b = capsule_axis(self.model, st, g)
-        return a, b, g.radius
+        return contact_segment(self.model, st, self.geo[name])
 
     def gap_mm(self, st, a, b) -> float:
-        (a0, a1, ra), (b0, b1, rb) = self.segment(st, a), self.segment(st, b)
-        return 1000.0 * (segment_distance(a0, a1, b0, b1) - ra - rb)
+        return 1000.0 * contact_gap(self.model, st, self.geo[a], self.geo[b])
 
 
 def arms(x) -> dict:
