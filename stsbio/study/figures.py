@@ -168,8 +168,8 @@ def figure7(analyses: dict, strategies, path, not_solutions=()) -> Figure:
     # one legend for the figure, with every condition shown anywhere in it
     shown = {ln.get_label(): ln for ax in axes.ravel() for ln in ax.lines}
     if shown:
-        order = [c for c in ("normal", "low", "unloaded") for c in
-                 (c, f"{c} (not a solution)") if c in shown]
+        order = [label for cond in ("normal", "low", "unloaded")
+                 for label in (cond, f"{cond} (not a solution)") if label in shown]
         fig.legend([shown[c] for c in order], order, fontsize=7, loc="upper right",
                    ncol=len(order), frameon=False)
     fig.supxlabel("rise (%)", fontsize=9)

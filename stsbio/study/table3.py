@@ -47,6 +47,13 @@ def _thesis(key):
     return e, (math.nan if p is None else p), k
 
 
+def _push_off(metrics: dict, strategy: str, side: str = "") -> float:
+    """The peak push-off (both arms, or ``side`` "_r"/"_l") where ``strategy`` pushes
+    (acceptance.PUSH_OFF_METRIC); NaN for the strategies that do not push."""
+    where = PUSH_OFF_METRIC.get(strategy)
+    return metrics.get(f"{where[0]}{side}_bw", math.nan) if where else math.nan
+
+
 def table3_frame(study, analyses: dict, states: dict) -> pd.DataFrame:
     """One row per condition; ``states``: key -> "replayed" / "not optimized yet" / error."""
     rows = []
@@ -54,20 +61,16 @@ def table3_frame(study, analyses: dict, states: dict) -> pd.DataFrame:
         a = analyses.get(c.key)
         e, p, k = _thesis(c.thesis) if study.show_thesis else (math.nan,) * 3
         m = a.metrics if a is not None else {}
-        push = PUSH_OFF_METRIC.get(c.strategy, (None,))[0]
-
-        def pushed(side=""):
-            return m.get(f"{push}{side}_bw", math.nan) if push else math.nan
         rows.append({
             "strategy": c.strategy, "condition": c.condition, "solution": states[c.key],
             "metabolic_energy_J": m.get("metabolic_energy_J", math.nan),
             "thesis_metabolic_energy_J": e,
-            "peak_push_off_bw": pushed(),
+            "peak_push_off_bw": _push_off(m, c.strategy),
             "thesis_peak_push_off_bw": p,
             "peak_knee_load_bw": m.get("peak_knee_load_bw", math.nan),
             "thesis_peak_knee_load_bw": k,
-            "peak_push_off_r_bw": pushed("_r"),
-            "peak_push_off_l_bw": pushed("_l"),
+            "peak_push_off_r_bw": _push_off(m, c.strategy, "_r"),
+            "peak_push_off_l_bw": _push_off(m, c.strategy, "_l"),
             "metabolic_energy_sim_J": m.get("metabolic_energy_sim_J", math.nan),
             "peak_grf_bw": m.get("peak_grf_bw", math.nan),
             "thesis_row": c.thesis or "",
