@@ -214,6 +214,27 @@ def arm_search(sc):
         "use_init_std": True, "init": f"../init/{sc.name}_arms.par"})
 
 
+#: one-state stages (stages/<S>_<condition>_<stage>.toml): the scenario with some measures
+#: reweighed, searching one controller state from an init .par (<stage>.par in init/) that
+#: tools/make_state_search_init.py writes, the other states held.  AP_unloaded's run 4 had
+#: its knee load near the goal but ended 36 deg forward; searching everything with the trunk
+#: weighed 10x (run 6) found nothing better in 28 generations.  "stand" searches the stand
+#: state (P3) for the end posture; "rise" then the rise state (P2, where the knee load
+#: peaks, at seat-off) for the knee load, the posture still weighed.
+#: AC_normal: "armhold" searches only the arm muscles of the seated and rise states (P1,
+#: P2: ``--arms``), so that the lean stays as it is while the humeri stop rotating out onto
+#: the thighs; "stand" then the stand state for the end posture.
+STATE_STAGES = {("AP", "unloaded"): {"stand": {"trunk_upright": 3.0},
+                                     "rise": {"trunk_upright": 3.0, "knee_load": 30.0}},
+                ("AC", "normal"): {"armhold": {}, "stand": {"trunk_upright": 3.0}}}
+
+
+def state_stage(sc, stage: str, weights: dict):
+    measures = [dict(m, weight=weights.get(m.get("name"), m["weight"])) for m in sc.measures]
+    return sc.with_changes(name=f"{sc.name}_{stage}", measures=measures, controller={
+        "use_init_std": True, "init": f"../init/{sc.name}_{stage}.par"})
+
+
 #: the low seat in steps (m, seat top; normal 0.514, low 0.414): TP_normal's solution fell
 #: from a seat only 2.4 cm lower (0.49 m: fitness 551 against 94; 0.465 m: 1199), and three
 #: TP_low runs warm-started straight from it (189 + 219 generations) rose too late and fell
@@ -254,6 +275,8 @@ def main() -> None:
             write(sc, HERE)
             if (s, c) in ARM_SEARCH:
                 write(arm_search(sc), HERE / "stages")
+            for stage, weights in STATE_STAGES.get((s, c), {}).items():
+                write(state_stage(sc, stage, weights), HERE / "stages")
             if c == "low":
                 for st in low_seat_steps(sc, s):
                     write(st, HERE / "stages")
