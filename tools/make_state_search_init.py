@@ -62,7 +62,7 @@ def name_value(text: str) -> tuple[str, float]:
         raise argparse.ArgumentTypeError(f"expected NAME=STD, got {text!r}") from None
 
 
-def main() -> None:
+def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("scenario")
     ap.add_argument("best")
@@ -74,7 +74,7 @@ def main() -> None:
     ap.add_argument("--std-factor", type=float, default=1.0)
     ap.add_argument("--std", type=name_value, action="append", default=[],
                     metavar="NAME=STD", help="one free parameter's std")
-    a = ap.parse_args()
+    a = ap.parse_args(argv)
     par = state_search_init(load_scenario(a.scenario), ParameterSet.read_par(a.best),
                             a.state, a.std_factor, dict(a.std), a.arms)
     par.write_par(a.out)
