@@ -214,7 +214,7 @@ def arm_search(sc):
         "use_init_std": True, "init": f"../init/{sc.name}_arms.par"})
 
 
-#: one-state stages (stages/<S>_<condition>_<stage>.toml): the scenario with some measures
+#: one-state stages (stages/<scenario>_<stage>.toml): the scenario with some measures
 #: reweighed, searching one controller state from an init .par (<stage>.par in init/) that
 #: tools/make_state_search_init.py writes, the other states held.  AP_unloaded's run 4 had
 #: its knee load near the goal but ended 36 deg forward; searching everything with the trunk
@@ -223,10 +223,15 @@ def arm_search(sc):
 #: peaks, at seat-off) for the knee load, the posture still weighed.
 #: AC_normal: "armhold" searches only the arm muscles of the seated and rise states (P1,
 #: P2: ``--arms``), so that the lean stays as it is while the humeri stop rotating out onto
-#: the thighs; "stand" then the stand state for the end posture.
-STATE_STAGES = {("AP", "unloaded"): {"stand": {"trunk_upright": 3.0},
-                                     "rise": {"trunk_upright": 3.0, "knee_load": 30.0}},
-                ("AC", "normal"): {"armhold": {}, "stand": {"trunk_upright": 3.0}}}
+#: the thighs (41 generations: thigh contact 0.151 -> 0.138, no further); "lean" searches the
+#: seated state (P1, where the trunk leans) whole, its trunk motors' targets with std 0.05
+#: rad, for a lean that leaves the forearms room; "stand" then the stand state.
+#: TP_low_440 (the low seat's last step) rose by 1.4 s and fell backwards at 2.13 s, in its
+#: stand state: "stand" as for AP_unloaded.
+STATE_STAGES = {"AP_unloaded": {"stand": {"trunk_upright": 3.0},
+                                "rise": {"trunk_upright": 3.0, "knee_load": 30.0}},
+                "AC_normal": {"armhold": {}, "lean": {}, "stand": {"trunk_upright": 3.0}},
+                "TP_low_440": {"stand": {"trunk_upright": 3.0}}}
 
 
 def state_stage(sc, stage: str, weights: dict):
@@ -269,14 +274,14 @@ def main() -> None:
         out.parent.mkdir(exist_ok=True)
         out.write_text(head.format(sc.name) + sc.to_toml())
         print(out)
+        for stage, weights in STATE_STAGES.get(sc.name, {}).items():
+            write(state_stage(sc, stage, weights), HERE / "stages")
     for s in STRATEGIES:
         for c in CONDITIONS:
             sc = scenario(base, s, c)
             write(sc, HERE)
             if (s, c) in ARM_SEARCH:
                 write(arm_search(sc), HERE / "stages")
-            for stage, weights in STATE_STAGES.get((s, c), {}).items():
-                write(state_stage(sc, stage, weights), HERE / "stages")
             if c == "low":
                 for st in low_seat_steps(sc, s):
                     write(st, HERE / "stages")
