@@ -1,0 +1,61 @@
+"""Scale some parameters of a .par by hand: the hand-tuned warm starts of the 3-D study.
+
+    python tools/scale_par.py IN.par OUT.par 'REGEX=FACTOR' ['REGEX=FACTOR' ...]
+
+Each matching parameter's best value and mean are multiplied by FACTOR (std kept); a name
+matching several patterns is scaled by each.  The thesis tuned its initial VAS gains by
+hand too (3.4); the study's starts made this way:
+
+* ``init/TP_unloaded_vas_half.par``: ``'^P2\\.VAS\\.(C0|KL|KV|KF)$=0.5'``
+* ``init/AP_unloaded_vas065.par``: ``'^P2\\.VAS\\.(C0|KL|KV|KF)$=0.65'``
+* ``init/AP_unloaded_stand_best_rf05.par``: ``'^P2\\.RF[.-]=0.5'`` (every rise-state RF
+  parameter, its pelvis-tilt target included)
+
+A pattern that matches nothing is an error (a typo would silently write IN again).
+"""
+from __future__ import annotations
+
+import argparse
+import re
+
+from stsbio.control import ParameterSet
+
+
+def scale(par: ParameterSet, specs: list[tuple[str, float]]) -> tuple[ParameterSet, int]:
+    out = par.copy()
+    changed = set()
+    for pattern, factor in specs:
+        rx = re.compile(pattern)
+        hits = [i for i, n in enumerate(out.names) if rx.search(n)]
+        if not hits:
+            raise SystemExit(f"{pattern!r} matches no parameter")
+        for i in hits:
+            out.value[i] *= factor
+            out.mean[i] *= factor
+        changed.update(hits)
+    return out, len(changed)
+
+
+def spec(text: str) -> tuple[str, float]:
+    pattern, sep, factor = text.rpartition("=")
+    try:
+        if not sep or not pattern:
+            raise ValueError
+        return pattern, float(factor)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected REGEX=FACTOR, got {text!r}") from None
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("inp", metavar="IN.par")
+    ap.add_argument("out", metavar="OUT.par")
+    ap.add_argument("specs", type=spec, nargs="+", metavar="REGEX=FACTOR")
+    a = ap.parse_args(argv)
+    par, n = scale(ParameterSet.read_par(a.inp), a.specs)
+    par.write_par(a.out)
+    print(f"{a.out}: {n} parameters scaled")
+
+
+if __name__ == "__main__":
+    main()
