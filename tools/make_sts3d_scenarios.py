@@ -227,11 +227,16 @@ def arm_search(sc):
 #: seated state (P1, where the trunk leans) whole, its trunk motors' targets with std 0.05
 #: rad, for a lean that leaves the forearms room; "stand" then the stand state.
 #: TP_low_440 (the low seat's last step) rose by 1.4 s and fell backwards at 2.13 s, in its
-#: stand state: "stand" as for AP_unloaded.
+#: stand state: "stand" as for AP_unloaded.  AP_normal's solution, from the first low step
+#: (0.49 m), is up by 1.6 s and falls forward at 2.4 s: "stand" from it.  TP_low_465's best
+#: stood with its pelvis dipping to 0.84 m and the trunk ending 40 deg forward.
 STATE_STAGES = {"AP_unloaded": {"stand": {"trunk_upright": 3.0},
                                 "rise": {"trunk_upright": 3.0, "knee_load": 30.0}},
                 "AC_normal": {"armhold": {}, "lean": {}, "stand": {"trunk_upright": 3.0}},
-                "TP_low_440": {"stand": {"trunk_upright": 3.0}}}
+                "TP_low_440": {"stand": {"trunk_upright": 3.0}},
+                "AP_low_490": {"stand": {"trunk_upright": 3.0}},
+                "AP_low_465": {"stand": {"trunk_upright": 3.0}},
+                "TP_low_465": {"stand": {"trunk_upright": 3.0}}}
 
 
 def state_stage(sc, stage: str, weights: dict):
