@@ -41,3 +41,21 @@ def test_a_pattern_that_matches_nothing_or_a_bad_spec_is_refused():
         tool.scale(_par(), [(r"^P3\.", 0.5)])
     with pytest.raises(SystemExit):
         tool.main(["a.par", "b.par", "no-factor"])
+
+
+#: the committed hand-tuned starts: (source, result, specs), as tools/scale_par.py documents
+HAND_TUNED = (
+    ("TP_unloaded_run1_best.par", "TP_unloaded_vas_half.par", [(r"^P2\.VAS\.(C0|KL|KV|KF)$", 0.5)]),
+    ("AP_unloaded_run1_best.par", "AP_unloaded_vas065.par", [(r"^P2\.VAS\.(C0|KL|KV|KF)$", 0.65)]),
+    ("AP_unloaded_stand_best.par", "AP_unloaded_stand_best_rf05.par", [(r"^P2\.RF[.-]", 0.5)]),
+)
+
+
+@pytest.mark.parametrize("source,result,specs", HAND_TUNED)
+def test_the_committed_hand_tuned_starts_are_what_the_tool_writes(source, result, specs):
+    init = ROOT / "studies" / "sts3d" / "init"
+    made, n = _tool().scale(ParameterSet.read_par(init / source), specs)
+    kept = ParameterSet.read_par(init / result)
+    assert list(made.names) == list(kept.names) and n >= 4
+    assert list(made.value) == list(kept.value) and list(made.mean) == list(kept.mean)
+    assert list(made.std) == list(kept.std)

@@ -215,21 +215,13 @@ def arm_search(sc):
 
 
 #: one-state stages (stages/<scenario>_<stage>.toml): the scenario with some measures
-#: reweighed, searching one controller state from an init .par (<stage>.par in init/) that
-#: tools/make_state_search_init.py writes, the other states held.  AP_unloaded's run 4 had
-#: its knee load near the goal but ended 36 deg forward; searching everything with the trunk
-#: weighed 10x (run 6) found nothing better in 28 generations.  "stand" searches the stand
-#: state (P3) for the end posture; "rise" then the rise state (P2, where the knee load
-#: peaks, at seat-off) for the knee load, the posture still weighed.
-#: AC_normal: "armhold" searches only the arm muscles of the seated and rise states (P1,
-#: P2: ``--arms``), so that the lean stays as it is while the humeri stop rotating out onto
-#: the thighs (41 generations: thigh contact 0.151 -> 0.138, no further); "lean" searches the
-#: seated state (P1, where the trunk leans) whole, its trunk motors' targets with std 0.05
-#: rad, for a lean that leaves the forearms room; "stand" then the stand state.
-#: TP_low_440 (the low seat's last step) rose by 1.4 s and fell backwards at 2.13 s, in its
-#: stand state: "stand" as for AP_unloaded.  AP_normal's solution, from the first low step
-#: (0.49 m), is up by 1.6 s and falls forward at 2.4 s: "stand" from it.  TP_low_465's best
-#: stood with its pelvis dipping to 0.84 m and the trunk ending 40 deg forward.
+#: reweighed, searching some controller states from an init .par (init/<scenario>_<stage>.par,
+#: written by tools/make_state_search_init.py), every other parameter held.  For a rise that
+#: is right but for one part: "stand" searches the stand state (P3) for the end posture,
+#: "rise" the rise state (P2, where the knee load peaks, at seat-off), "lean" the seated
+#: state (P1), "armhold" only the arm muscles of P1 and P2.  Which stage each run used and
+#: what it gave: curriculum/runs/README.md (AP_unloaded's "stand" then "rise" made its
+#: solution; searching everything with the trunk weighed 10x had found nothing better).
 STATE_STAGES = {"AP_unloaded": {"stand": {"trunk_upright": 3.0},
                                 "rise": {"trunk_upright": 3.0, "knee_load": 30.0}},
                 "AC_normal": {"armhold": {}, "lean": {}, "stand": {"trunk_upright": 3.0}},

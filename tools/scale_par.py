@@ -6,10 +6,14 @@ Each matching parameter's best value and mean are multiplied by FACTOR (std kept
 matching several patterns is scaled by each.  The thesis tuned its initial VAS gains by
 hand too (3.4); the study's starts made this way:
 
-* ``init/TP_unloaded_vas_half.par``: ``'^P2\\.VAS\\.(C0|KL|KV|KF)$=0.5'``
-* ``init/AP_unloaded_vas065.par``: ``'^P2\\.VAS\\.(C0|KL|KV|KF)$=0.65'``
-* ``init/AP_unloaded_stand_best_rf05.par``: ``'^P2\\.RF[.-]=0.5'`` (every rise-state RF
-  parameter, its pelvis-tilt target included)
+* ``init/TP_unloaded_vas_half.par``: ``TP_unloaded_run1_best.par``,
+  ``'^P2\\.VAS\\.(C0|KL|KV|KF)$=0.5'``
+* ``init/AP_unloaded_vas065.par``: ``AP_unloaded_run1_best.par``,
+  ``'^P2\\.VAS\\.(C0|KL|KV|KF)$=0.65'``
+* ``init/AP_unloaded_stand_best_rf05.par``: ``AP_unloaded_stand_best.par``,
+  ``'^P2\\.RF[.-]=0.5'`` (every rise-state RF parameter, its pelvis-tilt target included)
+
+(tests/test_scale_par.py writes each again and compares.)
 
 A pattern that matches nothing is an error (a typo would silently write IN again).
 """
