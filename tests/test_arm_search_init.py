@@ -1,7 +1,6 @@
 """tools/make_arm_search_init.py: a warm start whose arm parameters search wider."""
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -10,15 +9,13 @@ from stsbio.control import ParameterSet
 from stsbio.scenario import load_scenario
 from stsbio.scenario.setup import build
 
+from repo_modules import load
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("make_arm_search_init",
-                                                  ROOT / "tools" / "make_arm_search_init.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load("tools/make_arm_search_init.py")
 
 
 def test_arm_parameters_get_the_wide_std_and_the_rest_keep_the_template(tmp_path):

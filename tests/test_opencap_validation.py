@@ -1,22 +1,19 @@
 """OpenCap STS1 through stsbio IK -> rise segmentation -> report (validation/opencap_sts1)."""
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
+from repo_modules import load
+
 REPO = Path(__file__).resolve().parents[1]
 
 
 def _recipe():
-    spec = importlib.util.spec_from_file_location(
-        "opencap_recipe", REPO / "validation" / "opencap_sts1" / "recipe.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load("validation/opencap_sts1/recipe.py", "opencap_recipe")
 
 
 @pytest.fixture(scope="module")

@@ -1,21 +1,19 @@
 """tools/scale_par.py: hand-tuned warm starts, reproducibly."""
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import pytest
 
 from stsbio.control import ParameterSet
 
+from repo_modules import load
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("scale_par", ROOT / "tools" / "scale_par.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load("tools/scale_par.py")
 
 
 def _par():

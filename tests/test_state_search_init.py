@@ -1,7 +1,6 @@
 """tools/make_state_search_init.py: a warm start that searches some states and holds the rest."""
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -11,17 +10,15 @@ from stsbio.control import ParameterSet
 from stsbio.scenario import load_scenario
 from stsbio.scenario.setup import build
 
+from repo_modules import load
+
 ROOT = Path(__file__).resolve().parents[1]
 STAGE = ROOT / "studies" / "sts3d" / "stages" / "AP_unloaded_stand.toml"
 BEST = ROOT / "studies" / "sts3d" / "init" / "AP_unloaded_run4_best.par"
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("make_state_search_init",
-                                                  ROOT / "tools" / "make_state_search_init.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load("tools/make_state_search_init.py")
 
 
 @pytest.fixture(scope="module")
