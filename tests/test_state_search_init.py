@@ -47,14 +47,19 @@ def test_only_the_searched_state_is_free_and_every_value_is_the_best(tmp_path, t
     assert par.std[par.names.index("P2.duration")] == 0.0   # a duration ends its state
 
 
-def test_arms_restricts_the_search_to_the_arm_muscles_of_each_state(template):
+def test_arm_states_search_only_their_arm_muscles_beside_whole_states(template):
     tool = _tool()
     sc = load_scenario(STAGE)
-    par = tool.state_search_init(sc, ParameterSet.read_par(BEST), ["P1", "P2"], arms=True)
+    best = ParameterSet.read_par(BEST)
+    par = tool.state_search_init(sc, best, arm_states=["P1", "P2"])
     free = [n for n, s in zip(par.names, par.std) if s > 0]
     assert free and all(n.split(".")[0] in ("P1", "P2") for n in free)
     assert all(tool.ARM_PARAMETER.match(n) for n in free)
     assert "P1.TRIL.KL" in free and "P1.VAS.KL" not in free and "P3.TRIL.KL" not in free
+    both = tool.state_search_init(sc, best, states=["P3"], arm_states=["P1", "P2"])
+    free_both = {n for n, s in zip(both.names, both.std) if s > 0}
+    assert free_both == set(free) | {n for n in both.names
+                                     if n.startswith("P3.") and not n.endswith(".duration")}
 
 
 def test_an_unknown_state_or_a_held_std_is_refused():
@@ -62,5 +67,7 @@ def test_an_unknown_state_or_a_held_std_is_refused():
     sc, best = load_scenario(STAGE), ParameterSet.read_par(BEST)
     with pytest.raises(SystemExit, match="no controller state 'P4'"):
         tool.state_search_init(sc, best, "P4")
+    with pytest.raises(SystemExit, match="name a state"):
+        tool.state_search_init(sc, best)
     with pytest.raises(SystemExit, match="P2.VAS.C0: not a searched parameter"):
         tool.state_search_init(sc, best, "P3", stds={"P2.VAS.C0": 1.0})

@@ -219,12 +219,14 @@ def arm_search(sc):
 #: written by tools/make_state_search_init.py), every other parameter held.  For a rise that
 #: is right but for one part: "stand" searches the stand state (P3) for the end posture,
 #: "rise" the rise state (P2, where the knee load peaks, at seat-off), "lean" the seated
-#: state (P1), "armhold" only the arm muscles of P1 and P2.  Which stage each run used and
+#: state (P1), "armhold" only the arm muscles of P1 and P2,
+#: "armstand" those and the stand state (which can rebalance what the arms change).  Which stage each run used and
 #: what it gave: curriculum/runs/README.md (AP_unloaded's "stand" then "rise" made its
 #: solution; searching everything with the trunk weighed 10x had found nothing better).
 STATE_STAGES = {"AP_unloaded": {"stand": {"trunk_upright": 3.0},
                                 "rise": {"trunk_upright": 3.0, "knee_load": 30.0}},
-                "AC_normal": {"armhold": {}, "lean": {}, "stand": {"trunk_upright": 3.0}},
+                "AC_normal": {"armhold": {}, "lean": {}, "stand": {"trunk_upright": 3.0},
+                              "armstand": {"trunk_upright": 3.0}},
                 "TP_low_440": {"stand": {"trunk_upright": 3.0}},
                 "AP_low_490": {"stand": {"trunk_upright": 3.0}},
                 "AP_low_465": {"stand": {"trunk_upright": 3.0}},
