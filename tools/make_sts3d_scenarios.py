@@ -230,7 +230,8 @@ STATE_STAGES = {"AP_unloaded": {"stand": {"trunk_upright": 3.0},
                 "TP_low_440": {"stand": {"trunk_upright": 3.0}},
                 "AP_low_490": {"stand": {"trunk_upright": 3.0}},
                 "AP_low_465": {"stand": {"trunk_upright": 3.0}},
-                "TP_low_465": {"stand": {"trunk_upright": 3.0}}}
+                "TP_low_465": {"stand": {"trunk_upright": 3.0}},
+                "AS_low_465": {"stand": {"trunk_upright": 3.0}}}
 
 
 def state_stage(sc, stage: str, weights: dict):
