@@ -222,3 +222,37 @@ def test_cli_optimize_runs_several_seeds_as_a_batch(tmp_path, short_scenario, ca
         assert (out / f"seed_{s}" / "history.csv").exists()
         assert (out / f"seed_{s}" / "best.par").exists()
     assert (out / "runs.json").exists()
+
+
+def test_seat_heights_score_every_seat_and_the_fitness_is_their_mean(short_scenario):
+    """``[chair] seat_heights``: the same parameters on each seat; the fitness is the mean,
+    the scores ("<height>:<measure>", each / n) still sum to it, and the trajectory is the
+    first (nominal) seat's."""
+    sc = load_scenario(short_scenario)
+    both = SimulationObjective(sc.with_changes(chair={"seat_heights": [0.514, 0.49]}))
+    ev = both.evaluate()
+    one = [SimulationObjective(sc.with_changes(chair={"seat_height": h})).evaluate()
+           for h in (0.514, 0.49)]
+    assert one[0].fitness != one[1].fitness                 # the seat matters
+    assert ev.fitness == pytest.approx((one[0].fitness + one[1].fitness) / 2, rel=1e-12)
+    assert sum(ev.scores.values()) == pytest.approx(ev.fitness, rel=1e-12)
+    assert ev.values["0.49:PelvisHeight"] == one[1].values["PelvisHeight"]
+    assert set(ev.values) == set(ev.scores) and len(ev.values) == 2 * len(one[0].values)
+    np.testing.assert_array_equal(ev.record.q, one[0].record.q)
+    again = pickle.loads(pickle.dumps(both))                # what a process pool gets
+    assert again(None)[0] == pytest.approx(ev.fitness, rel=1e-12)
+    assert "seat_heights = [0.514, 0.49]" in both.scenario.to_toml()
+
+
+@pytest.mark.parametrize("chair,match", [
+    ("seat_heights = []", "non-empty list"),
+    ("seat_heights = [0.5, -0.1]", "non-empty list"),
+    ("seat_heights = 0.5", "non-empty list"),
+    ("seat_height = 0.5\nseat_heights = [0.5, 0.48]", "give one"),
+])
+def test_bad_seat_heights_are_refused(tmp_path, chair, match):
+    p = tmp_path / "s.toml"
+    p.write_text(f"name='x'\n[model]\nfile='H1120_planar'\n[chair]\n{chair}\n"
+                 "[[measures]]\ntype='Survival'\n")
+    with pytest.raises(ScenarioError, match=rf"s\.toml: \[chair\] .*{match}"):
+        load_scenario(p)

@@ -10,6 +10,13 @@ and controller once, on first use, and reuses them for every candidate.
 whether the run stopped early) — what ``stsbio evaluate`` prints and the results folder's
 best trajectory comes from.
 
+A scenario with ``[chair] seat_heights`` is scored on each of those seats (the same
+parameters, the seat moved): its fitness is their mean, so that a rise optimized there
+stands from all of them (a rise tuned to one seat falls from one 7.5 mm lower).  Its
+:class:`Evaluation` is the first (nominal) seat's, with the fitness, values and scores of
+every seat, keyed ``"<height>:<measure>"``, each score divided by the number of seats
+(so that they still sum to the fitness).
+
 Termination (thesis 3.4): the run stops when the mass centre is below
 ``[simulation] fall_height`` after ``fall_after`` s (checked every 10 ms).  A run that
 stops early, falls or fails numerically is still scored: its measures read what was
@@ -57,17 +64,23 @@ class SimulationObjective:
     def __init__(self, scenario: Scenario):
         self.scenario = scenario
         self._setup = None
+        heights = scenario["chair"].get("seat_heights")
+        #: one objective per seat of ``[chair] seat_heights`` (None: a single seat)
+        self.seats = None if not heights else [
+            SimulationObjective(scenario.with_changes(
+                chair={"seat_heights": None, "seat_height": h})) for h in heights]
 
     def __getstate__(self):
         return {"scenario": self.scenario}
 
     def __setstate__(self, state):
-        self.scenario = state["scenario"]
-        self._setup = None
+        self.__init__(state["scenario"])
 
     # ------------------------------------------------------------------ setup
     @property
     def setup(self):
+        if self.seats:
+            return self.seats[0].setup
         if self._setup is None:
             from .setup import build
             self._setup = build(self.scenario)
@@ -108,6 +121,8 @@ class SimulationObjective:
 
     def evaluate(self, x=None, keep_trajectory: bool = True) -> Evaluation:
         """Simulate parameters ``x`` (see :meth:`full_values`) and score them."""
+        if self.seats:
+            return self._evaluate_seats(x, keep_trajectory)
         import time
         from ..control import ReflexController
         from ..control.closed_loop import ReflexControls
@@ -154,6 +169,22 @@ class SimulationObjective:
                           rec.end_time < sim["duration"] - 0.5 * sim["dt"],
                           res.trajectory if keep_trajectory else None,
                           rec if keep_trajectory else None, time.perf_counter() - wall0)
+
+
+    def _evaluate_seats(self, x, keep_trajectory: bool) -> Evaluation:
+        evs = [o.evaluate(x, keep_trajectory=keep_trajectory and i == 0)
+               for i, o in enumerate(self.seats)]
+        n = len(evs)
+        values, scores = {}, {}
+        for o, ev in zip(self.seats, evs):
+            h = f"{o.scenario['chair']['seat_height']:g}"
+            values.update({f"{h}:{k}": v for k, v in ev.values.items()})
+            scores.update({f"{h}:{k}": v / n for k, v in ev.scores.items()})
+        fitness = float(sum(ev.fitness for ev in evs) / n)
+        first = evs[0]
+        return Evaluation(fitness, values, scores, first.status, first.message,
+                          first.end_time, first.terminated_early, first.trajectory,
+                          first.record, sum(ev.wall_time for ev in evs))
 
 
 class _JointLoads:

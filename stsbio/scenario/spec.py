@@ -7,6 +7,9 @@ A scenario is a TOML file (or the same structure as a dict, for scripted batches
     file = "H1120_planar"            # a shipped model name, or a path relative to this file
     [chair]
     seat = "normal"                  # "normal" | "low"; or seat_height = 0.514 (m)
+    seat_heights = [0.465, 0.44]     # optional: score each candidate on every one of these
+                                     # seats (m), fitness their mean; the first is the
+                                     # nominal one (the trajectory, the report's replay)
     armrests = false
     [pose]
     strategy = "AC"                  # AC | AS | AP | TP (seated initial pose)
@@ -59,7 +62,7 @@ class ScenarioError(StsbioError, ValueError):
 
 DEFAULTS: Mapping[str, Mapping[str, Any]] = {
     "model": {"file": None},
-    "chair": {"seat": "normal", "seat_height": None, "armrests": None,
+    "chair": {"seat": "normal", "seat_height": None, "seat_heights": None, "armrests": None,
               "armrest_height": None, "armrest_x": None, "armrest_z": None},
     "pose": {"strategy": "AC", "seat": None, "posture": "seated", "lean_deg": 3.0,
              "coordinates_deg": {}},
@@ -222,6 +225,17 @@ def from_dict(raw: Mapping, where: str = "<scenario>", base_dir: Optional[Path] 
             len(set(states)) != len(states):
         raise ScenarioError(f"{where}: [controller] states = {states!r}: expected a list of "
                             "distinct names")
+    heights = sections["chair"]["seat_heights"]
+    if heights is not None:
+        if not isinstance(heights, list) or not heights or not all(
+                isinstance(h, (int, float)) and not isinstance(h, bool) and h > 0
+                for h in heights):
+            raise ScenarioError(f"{where}: [chair] seat_heights = {heights!r}: expected a "
+                                "non-empty list of seat heights > 0 (m)")
+        if sections["chair"]["seat_height"] is not None:
+            raise ScenarioError(f"{where}: [chair] seat_height and seat_heights: give one "
+                                "(seat_heights' first is the nominal seat)")
+        sections["chair"]["seat_heights"] = [float(h) for h in heights]
     over = sections["pose"]["coordinates_deg"]
     if not isinstance(over, dict) or not all(isinstance(v, (int, float)) and
                                              not isinstance(v, bool) for v in over.values()):
