@@ -234,16 +234,18 @@ STATE_STAGES = {"AP_unloaded": {"stand": {"trunk_upright": 3.0},
                 "AS_low_465": {"stand": {"trunk_upright": 3.0}}}
 
 
-#: seat-robust stages (stages/<scenario>_robust.toml): the low step's scenario scored on
+#: seat-robust stages (stages/<scenario>_<stage>.toml): the low step's scenario scored on
 #: several seats at once (``[chair] seat_heights``, fitness their mean), from
-#: init/<scenario>_robust.par.  TP's 0.465 m rise (stand stage) fell from 7.5 mm lower.
-ROBUST_STAGES = {"TP_low_440": (0.465, 0.4525, 0.44)}
+#: init/<scenario>_<stage>.par.  TP's 0.465 m rise (stand stage) fell from 7.5 mm lower;
+#: 0.465-0.44 m at once kept only 0.465 m standing (72 generations), hence 7.5 mm first.
+ROBUST_STAGES = {"TP_low_440": {"robust": (0.465, 0.4525, 0.44)},
+                 "TP_low_465": {"robust2": (0.465, 0.4575)}}
 
 
-def robust_stage(sc, heights):
-    return sc.with_changes(name=f"{sc.name}_robust",
+def robust_stage(sc, stage: str, heights):
+    return sc.with_changes(name=f"{sc.name}_{stage}",
                            chair={"seat_height": None, "seat_heights": list(heights)},
-                           controller={"init": f"../init/{sc.name}_robust.par"},
+                           controller={"init": f"../init/{sc.name}_{stage}.par"},
                            optimizer={"max_generations": 3000})
 
 
@@ -289,8 +291,8 @@ def main() -> None:
         print(out)
         for stage, weights in STATE_STAGES.get(sc.name, {}).items():
             write(state_stage(sc, stage, weights), HERE / "stages")
-        if sc.name in ROBUST_STAGES:
-            write(robust_stage(sc, ROBUST_STAGES[sc.name]), HERE / "stages")
+        for stage, heights in ROBUST_STAGES.get(sc.name, {}).items():
+            write(robust_stage(sc, stage, heights), HERE / "stages")
     for s in STRATEGIES:
         for c in CONDITIONS:
             sc = scenario(base, s, c)
