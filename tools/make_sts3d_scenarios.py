@@ -242,6 +242,28 @@ ROBUST_STAGES = {"TP_low_440": {"robust": (0.465, 0.4525, 0.44)},
                  "TP_low_465": {"robust2": (0.465, 0.4575)}}
 
 
+#: the seat-robust ladder below 0.465 m (stages/<S>_low_r<0.1 mm>.toml): each step scored
+#: on the seat above and its own (7.5 mm apart; 0.465 and 0.4575 m stood together after 16
+#: generations of TP_low_465_robust2, where 0.465-0.44 m at once had not), warm-started
+#: from the step before; run_low_seat_robust.sh runs it.
+ROBUST_LADDER = (0.4575, 0.45, 0.4425, 0.435, 0.4275, 0.42, 0.414)
+ROBUST_LADDER_START = {"TP": "../results/TP_low_465_robust2/best.par"}
+ROBUST_LADDER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 20}
+
+
+def robust_ladder(low, strategy: str) -> list:
+    out, above = [], ROBUST_LADDER[0]
+    init = ROBUST_LADDER_START[strategy]
+    for h in ROBUST_LADDER[1:]:
+        name = f"{strategy}_low_r{round(h * 10000)}"
+        out.append(low.with_changes(
+            name=name, chair={"seat": "normal", "seat_heights": [above, h]},
+            pose={"strategy": strategy, "seat": "normal"},
+            controller={"init": init}, optimizer=ROBUST_LADDER_OPTIMIZER))
+        init, above = f"../results/{name}/best.par", h
+    return out
+
+
 def robust_stage(sc, stage: str, heights):
     return sc.with_changes(name=f"{sc.name}_{stage}",
                            chair={"seat_height": None, "seat_heights": list(heights)},
@@ -302,6 +324,9 @@ def main() -> None:
             if c == "low":
                 for st in low_seat_steps(sc, s):
                     write(st, HERE / "stages")
+                if s in ROBUST_LADDER_START:
+                    for st in robust_ladder(sc, s):
+                        write(st, HERE / "stages")
 
 
 if __name__ == "__main__":
