@@ -243,7 +243,7 @@ ROBUST_STAGES = {"TP_low_440": {"robust": (0.465, 0.4525, 0.44)},
 
 
 #: the seat-robust ladder below 0.465 m (stages/<S>_low_r<0.1 mm>.toml): each step scored
-#: on the seat above and its own (7.5 mm apart; 0.465 and 0.4575 m stood together after 16
+#: on its own seat (the nominal one, first) and the one above (7.5 mm apart; 0.465 and 0.4575 m stood together after 16
 #: generations of TP_low_465_robust2, where 0.465-0.44 m at once had not), warm-started
 #: from the step before; run_low_seat_robust.sh runs it.
 ROBUST_LADDER = (0.4575, 0.45, 0.4425, 0.435, 0.4275, 0.42, 0.414)
@@ -257,7 +257,7 @@ def robust_ladder(low, strategy: str) -> list:
     for h in ROBUST_LADDER[1:]:
         name = f"{strategy}_low_r{round(h * 10000)}"
         out.append(low.with_changes(
-            name=name, chair={"seat": "normal", "seat_heights": [above, h]},
+            name=name, chair={"seat": "normal", "seat_heights": [h, above]},
             pose={"strategy": strategy, "seat": "normal"},
             controller={"init": init}, optimizer=ROBUST_LADDER_OPTIMIZER))
         init, above = f"../results/{name}/best.par", h
