@@ -219,10 +219,10 @@ def arm_search(sc):
 #: written by tools/make_state_search_init.py), every other parameter held.  For a rise that
 #: is right but for one part: "stand" searches the stand state (P3) for the end posture,
 #: "rise" the rise state (P2, where the knee load peaks, at seat-off), "lean" the seated
-#: state (P1), "armhold" only the arm muscles of P1 and P2,
-#: "armstand" those and the stand state (which can rebalance what the arms change).  Which stage each run used and
-#: what it gave: curriculum/runs/README.md (AP_unloaded's "stand" then "rise" made its
-#: solution; searching everything with the trunk weighed 10x had found nothing better).
+#: state (P1), "armhold" only the arm muscles of P1 and P2, "armstand" those and the stand
+#: state (which can rebalance what the arms change).  Which stage each run used and what it
+#: gave: curriculum/runs/README.md (AP_unloaded's "stand" then "rise" made its solution;
+#: searching everything with the trunk weighed 10x had found nothing better).
 STATE_STAGES = {"AP_unloaded": {"stand": {"trunk_upright": 3.0},
                                 "rise": {"trunk_upright": 3.0, "knee_load": 30.0}},
                 "AC_normal": {"armhold": {}, "lean": {}, "stand": {"trunk_upright": 3.0},
@@ -237,15 +237,15 @@ STATE_STAGES = {"AP_unloaded": {"stand": {"trunk_upright": 3.0},
 #: seat-robust stages (stages/<scenario>_<stage>.toml): the low step's scenario scored on
 #: several seats at once (``[chair] seat_heights``, fitness their mean), from
 #: init/<scenario>_<stage>.par.  TP's 0.465 m rise (stand stage) fell from 7.5 mm lower;
-#: 0.465-0.44 m at once kept only 0.465 m standing (72 generations), hence 7.5 mm first.
+#: 0.465-0.44 m at once kept only 0.465 m standing (73 generations), hence 7.5 mm first.
 ROBUST_STAGES = {"TP_low_440": {"robust": (0.465, 0.4525, 0.44)},
                  "TP_low_465": {"robust2": (0.465, 0.4575)}}
 
 
 #: the seat-robust ladder below 0.465 m (stages/<S>_low_r<0.1 mm>.toml): each step scored
-#: on its own seat (the nominal one, first) and the one above (7.5 mm apart; 0.465 and 0.4575 m stood together after 16
-#: generations of TP_low_465_robust2, where 0.465-0.44 m at once had not), warm-started
-#: from the step before; run_low_seat_robust.sh runs it.
+#: on its own seat (the nominal one, first) and the one above, 7.5 mm apart (0.465 and
+#: 0.4575 m stood together after 16 generations of TP_low_465_robust2, where 0.465-0.44 m
+#: at once had not), warm-started from the step before; run_low_seat_robust.sh runs it.
 ROBUST_LADDER = (0.4575, 0.45, 0.4425, 0.435, 0.4275, 0.42, 0.414)
 ROBUST_LADDER_START = {"TP": "../results/TP_low_465_robust2/best.par"}
 ROBUST_LADDER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 20}

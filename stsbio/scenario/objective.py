@@ -170,7 +170,6 @@ class SimulationObjective:
                           res.trajectory if keep_trajectory else None,
                           rec if keep_trajectory else None, time.perf_counter() - wall0)
 
-
     def _evaluate_seats(self, x, keep_trajectory: bool) -> Evaluation:
         evs = [o.evaluate(x, keep_trajectory=keep_trajectory and i == 0)
                for i, o in enumerate(self.seats)]
