@@ -246,9 +246,15 @@ ROBUST_STAGES = {"TP_low_440": {"robust": (0.465, 0.4525, 0.44)},
 #: on its own seat (the nominal one, first) and the one above, 7.5 mm apart (0.465 and
 #: 0.4575 m stood together after 16 generations of TP_low_465_robust2, where 0.465-0.44 m
 #: at once had not), warm-started from the step before; run_low_seat_robust.sh runs it.
-ROBUST_LADDER = (0.4575, 0.45, 0.4425, 0.435, 0.4275, 0.42, 0.414)
+ROBUST_LADDER = (0.4575, 0.45, 0.4425, 0.435, 0.43125, 0.4275, 0.42375, 0.42, 0.417, 0.414)
 ROBUST_LADDER_START = {"TP": "../results/TP_low_465_robust2/best.par"}
 ROBUST_LADDER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 20}
+#: below 0.435 m each step's rise still got up but its stand state could not hold it (it
+#: fell backwards, or searching everything for 30-100 generations found no better): each
+#: step from 0.43125 m on also has a one-state stand stage, searched first
+#: (tools/run_seat_ladder.py)
+STATE_STAGES.update({f"{s}_low_r{round(h * 10000)}": {"stand": {"trunk_upright": 3.0}}
+                     for s in ROBUST_LADDER_START for h in ROBUST_LADDER if h < 0.435})
 
 
 def robust_ladder(low, strategy: str) -> list:

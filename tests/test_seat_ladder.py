@@ -1,0 +1,86 @@
+"""tools/run_seat_ladder.py: the ladder's steps, its 'stands on every seat' test and its
+chunked runs that stop once the best stands (the optimizer replaced by a stub)."""
+from __future__ import annotations
+
+import json
+import sys
+import types
+
+import pytest
+
+from repo_modules import REPO, load
+
+
+@pytest.fixture()
+def tool():
+    return load("tools/run_seat_ladder.py")
+
+
+def _measures(status="completed", **seats):
+    """A best_measures.json dict: seats = {"0.43": (survival score, stands_through value)}."""
+    m = {}
+    for seat, (survival, shortfall) in seats.items():
+        seat = seat.replace("_", ".")
+        m[f"{seat}:Survival"] = {"value": 0.0, "score": survival}
+        m[f"{seat}:stands_through"] = {"value": shortfall, "score": 1500 * shortfall}
+        m[f"{seat}:Wang2012"] = {"value": 1500.0, "score": 1.5}
+    return {"fitness": 1.0, "status": status, "generation": 3, "measures": m}
+
+
+def test_steps_run_from_first_to_last_in_ladder_order(tool):
+    assert tool.steps("TP", 4312, 4238) == ["TP_low_r4312", "TP_low_r4275", "TP_low_r4238"]
+    assert tool.steps("AP", 4140, 4140) == ["AP_low_r4140"]
+    for name in tool.steps("TP", 4312, 4140):
+        assert (REPO / "studies/sts3d/stages" / f"{name}.toml").is_file()
+        assert (REPO / "studies/sts3d/stages" / f"{name}_stand.toml").is_file()
+    with pytest.raises(SystemExit, match="no ladder step r4300"):
+        tool.steps("TP", 4300, 4140)
+
+
+def test_stands_needs_every_seat_up_and_no_fall(tool):
+    assert tool.stands(_measures(**{"0_43125": (0.0, 0.02), "0_435": (0.0, 0.0)}))
+    # one seat's pelvis 0.05 m short of 0.895 m: below 0.85 m
+    assert not tool.stands(_measures(**{"0_43125": (0.0, 0.05), "0_435": (0.0, 0.0)}))
+    assert tool.stands(_measures(**{"0_43125": (0.0, 0.015)}), height=0.88)
+    assert not tool.stands(_measures(**{"0_43125": (0.0, 0.022)}), height=0.88)
+    # fell on one seat (Survival scored), or the simulation did not complete
+    assert not tool.stands(_measures(**{"0_43125": (12.0, 0.0), "0_435": (0.0, 0.0)}))
+    assert not tool.stands(_measures("terminated", **{"0_43125": (0.0, 0.0)}))
+    single = {"status": "completed", "measures": {
+        "Survival": {"value": 0.0, "score": 0.0}, "stands_through": {"value": 0.0, "score": 0}}}
+    assert tool.stands(single)
+
+
+def _stub_optimizer(monkeypatch, tool, stand_at):
+    """optimize_scenario stub: 'runs' to max_generations, its best standing from stand_at."""
+    calls = []
+
+    def optimize_scenario(scenario, folder, seeds, *, workers, resume, max_generations,
+                          progress):
+        assert resume and seeds == [1] and not progress
+        calls.append(max_generations)
+        folder.mkdir(parents=True, exist_ok=True)
+        up = stand_at is not None and max_generations >= stand_at
+        best = _measures(**{"0_43": (0.0, 0.0 if up else 0.895)})
+        best["generation"] = stand_at if up else max_generations - 1
+        (folder / "best_measures.json").write_text(json.dumps(best))
+    monkeypatch.setitem(sys.modules, "stsbio.scenario",
+                        types.SimpleNamespace(optimize_scenario=optimize_scenario))
+    return calls
+
+
+def test_until_standing_stops_extra_generations_after_it_stands(tool, tmp_path, monkeypatch):
+    calls = _stub_optimizer(monkeypatch, tool, stand_at=12)
+    sc = types.SimpleNamespace(name="X")
+    assert tool.until_standing(sc, tmp_path / "x", 40, 2, log=lambda s: None)
+    # chunks of 5 until 15, where the best (generation 12) stands; then 4 more
+    assert calls == [5, 10, 15, 15 + tool.EXTRA]
+
+
+def test_until_standing_gives_up_at_the_limit(tool, tmp_path, monkeypatch):
+    calls = _stub_optimizer(monkeypatch, tool, stand_at=None)
+    lines = []
+    assert not tool.until_standing(types.SimpleNamespace(name="X"), tmp_path / "x", 12, 2,
+                                   log=lines.append)
+    assert calls == [5, 10, 12]
+    assert all("falls" in s for s in lines)

@@ -1,0 +1,131 @@
+"""Walk a strategy down the seat-robust ladder, one step at a time, each until it stands.
+
+    python tools/run_seat_ladder.py TP --from 4312 --init studies/sts3d/init/TP_low_r4350_best.par
+        [--to 4140] [--workers 2] [--max-generations 40]
+
+The ladder's steps are tools/make_sts3d_scenarios.py's ROBUST_LADDER (stages/<S>_low_r<h>.toml,
+h in 0.1 mm: scored on that seat and the one above).  Below 0.435 m a step's rise still got
+the model up but the stand state could not hold it, and searching every parameter for 30-100
+generations found nothing that stood, while searching the stand state alone did within 20
+(TP_low_r4312, session 11).  So each step runs
+
+1. its stand stage (stages/<S>_low_r<h>_stand.toml, only the stand state P3 searched, sigma
+   0.5) from the step before's best (``--init`` for the first), the start written by
+   tools/make_state_search_init.py (the trunk motors' targets with std 0.05 rad);
+2. only when that never stands: the whole step (every parameter, the step's sigma) from the
+   stand stage's best.
+
+Each run goes in chunks of ``CHUNK`` generations until its best stands on every seat (no
+fall, the pelvis at least ``STAND_HEIGHT`` m from 1.5 s on: a rise that stands, if lower
+than the study's 0.88 m, which the last step is then refined for), then ``EXTRA``
+generations more, at most ``--max-generations``.  A step that still falls stops the ladder (exit status 1).
+Results in studies/sts3d/results/<stage name>; rerunning the same command resumes (each
+run's checkpoints) and skips the steps that stand.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+from make_state_search_init import state_search_init  # noqa: E402
+from make_sts3d_scenarios import ROBUST_LADDER  # noqa: E402
+
+STUDY = HERE.parent / "studies" / "sts3d"
+CHUNK, EXTRA = 5, 4
+STAND_SIGMA = 0.5
+STAND_HEIGHT = 0.85
+TRUNK_STDS = {"P3.lumbar_extension.P0": 0.05, "P3.thorax_extension.P0": 0.05}
+
+
+def steps(strategy: str, first: int, last: int) -> list:
+    """The ladder's step names from ``first`` to ``last`` (0.1 mm), in order."""
+    codes = [round(h * 10000) for h in ROBUST_LADDER]
+    for c in (first, last):
+        if c not in codes:
+            raise SystemExit(f"no ladder step r{c} (steps: {', '.join(map(str, codes))})")
+    return [f"{strategy}_low_r{c}" for c in codes[codes.index(first):codes.index(last) + 1]]
+
+
+def stands(measures: dict, height: float = STAND_HEIGHT) -> bool:
+    """Whether a ``best_measures.json`` says the model stands on every seat it was scored on
+    (keys ``"<seat>:stands_through"``, whose value is the largest shortfall of the pelvis
+    below its ``min_height`` after 1.5 s, and ``"<seat>:Survival"``)."""
+    m = measures["measures"]
+    seats = sorted({k.split(":")[0] for k in m if ":" in k}) or [""]
+    key = (lambda s, n: f"{s}:{n}") if seats != [""] else (lambda s, n: n)
+    return measures.get("status") == "completed" and all(
+        m[key(s, "Survival")]["score"] == 0.0
+        and m[key(s, "stands_through")]["value"] <= 0.895 - height + 1e-12 for s in seats)
+
+
+def _best(folder: Path):
+    f = folder / "best_measures.json"
+    return json.loads(f.read_text()) if f.is_file() else None
+
+
+def until_standing(scenario, folder: Path, max_generations: int, workers: int, log=print) -> bool:
+    """Optimize ``scenario`` into ``folder`` in chunks until its best stands; True if it does."""
+    from stsbio.scenario import optimize_scenario
+    g = 0
+    while g < max_generations:
+        g = min(g + CHUNK, max_generations)
+        optimize_scenario(scenario, folder, [1], workers=workers, resume=True,
+                          max_generations=g, progress=False)
+        best = _best(folder)
+        ok = best is not None and stands(best)
+        log(f"{time.strftime('%H:%M:%S')} {scenario.name}: {g} generations, best "
+            f"{best['fitness']:.1f} at {best['generation']}: {'stands' if ok else 'falls'}")
+        if ok:
+            if best["generation"] > g - EXTRA:
+                optimize_scenario(scenario, folder, [1], workers=workers, resume=True,
+                                  max_generations=g + EXTRA, progress=False)
+            return True
+    return False
+
+
+def run_step(name: str, init: Path, max_generations: int, workers: int, log=print) -> Path:
+    """One ladder step from ``init``; returns the best .par that stands (SystemExit if none)."""
+    from stsbio.control import ParameterSet
+    from stsbio.scenario import load_scenario
+    stage = load_scenario(STUDY / "stages" / f"{name}_stand.toml")
+    start = stage.path(stage["controller"]["init"])
+    out = STUDY / "results" / stage.name
+    if not (out / "checkpoint.pkl").is_file():
+        state_search_init(stage, ParameterSet.read_par(init), states=("P3",),
+                          stds=TRUNK_STDS).write_par(start)
+    if until_standing(stage.with_changes(optimizer={"sigma": STAND_SIGMA}), out,
+                      max_generations, workers, log):
+        return out / "best.par"
+    whole = load_scenario(STUDY / "stages" / f"{name}.toml")
+    whole = whole.with_changes(controller={"init": str((out / "best.par").resolve())})
+    full = STUDY / "results" / name
+    if until_standing(whole, full, max_generations, workers, log):
+        return full / "best.par"
+    raise SystemExit(f"{name}: no candidate stands on every seat after {max_generations} "
+                     f"generations of {stage.name} and of {name}")
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("strategy")
+    p.add_argument("--from", dest="first", type=int, required=True,
+                   help="first step, seat height in 0.1 mm (4312)")
+    p.add_argument("--to", dest="last", type=int, default=round(ROBUST_LADDER[-1] * 10000))
+    p.add_argument("--init", type=Path, required=True, help="the first step's start .par")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--max-generations", type=int, default=40)
+    a = p.parse_args(argv)
+    init = a.init
+    for name in steps(a.strategy, a.first, a.last):
+        init = run_step(name, init, a.max_generations, a.workers,
+                        log=lambda s: print(s, flush=True))
+        print(f"{name}: stands; best {init}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
