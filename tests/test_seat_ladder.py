@@ -30,11 +30,16 @@ def _measures(status="completed", **seats):
 def test_steps_run_from_first_to_last_in_ladder_order(tool):
     assert tool.steps("TP", 4312, 4238) == ["TP_low_r4312", "TP_low_r4275", "TP_low_r4238"]
     assert tool.steps("AP", 4140, 4140) == ["AP_low_r4140"]
-    for name in tool.steps("TP", 4312, 4140):
-        assert (REPO / "studies/sts3d/stages" / f"{name}.toml").is_file()
-        assert (REPO / "studies/sts3d/stages" / f"{name}_stand.toml").is_file()
+    for strategy, first in (("TP", 4312), ("AP", 4825), ("AS", 4825)):
+        names = tool.steps(strategy, first, 4140)
+        assert names[0] == f"{strategy}_low_r{first}" and names[-1] == f"{strategy}_low_r4140"
+        for name in names:
+            assert (REPO / "studies/sts3d/stages" / f"{name}.toml").is_file()
+            assert (REPO / "studies/sts3d/stages" / f"{name}_stand.toml").is_file()
     with pytest.raises(SystemExit, match="no ladder step r4300"):
         tool.steps("TP", 4300, 4140)
+    with pytest.raises(SystemExit, match="no seat ladder for 'AC'"):
+        tool.steps("AC", 4312, 4140)
 
 
 def test_stands_needs_every_seat_up_and_no_fall(tool):

@@ -242,25 +242,36 @@ ROBUST_STAGES = {"TP_low_440": {"robust": (0.465, 0.4525, 0.44)},
                  "TP_low_465": {"robust2": (0.465, 0.4575)}}
 
 
-#: the seat-robust ladder below 0.465 m (stages/<S>_low_r<0.1 mm>.toml): each step scored
-#: on its own seat (the nominal one, first) and the one above, 7.5 mm apart (0.465 and
-#: 0.4575 m stood together after 16 generations of TP_low_465_robust2, where 0.465-0.44 m
-#: at once had not), warm-started from the step before; run_low_seat_robust.sh runs it.
-ROBUST_LADDER = (0.4575, 0.45, 0.4425, 0.435, 0.43125, 0.4275, 0.42375, 0.42, 0.417, 0.414)
-ROBUST_LADDER_START = {"TP": "../results/TP_low_465_robust2/best.par"}
+#: the seat-robust ladders (stages/<S>_low_r<0.1 mm>.toml): strategy -> (seats, start).
+#: Each step is scored on its own seat (the nominal one, first) and the one above, 7.5 mm
+#: apart (0.465 and 0.4575 m stood together after 16 generations of TP_low_465_robust2,
+#: where 0.465-0.44 m at once had not), warm-started from the step before; the first
+#: seat is the start's own (TP: TP_low_465_robust2's; AP, AS: the 0.49 m step's stand
+#: stage).  Below 0.435 m the steps are 3.75 mm, then 3 mm apart (TP: 0.4275 m still fell
+#: after 100 generations from 0.435 m).  run_low_seat_robust.sh runs TP's.
+_BELOW_435 = (0.43125, 0.4275, 0.42375, 0.42, 0.417, 0.414)
+ROBUST_LADDERS = {
+    "TP": ((0.4575, 0.45, 0.4425, 0.435) + _BELOW_435,
+           "../results/TP_low_465_robust2/best.par"),
+    "AP": ((0.49, 0.4825, 0.475, 0.4675, 0.46, 0.4525, 0.445, 0.4375) + _BELOW_435,
+           "../init/AP_low_490_stand_best.par"),
+    "AS": ((0.49, 0.4825, 0.475, 0.4675, 0.46, 0.4525, 0.445, 0.4375) + _BELOW_435,
+           "../init/AS_low_490_stand_best.par")}
 ROBUST_LADDER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 20}
-#: below 0.435 m each step's rise still got up but its stand state could not hold it (it
-#: fell backwards, or searching everything for 30-100 generations found no better): each
-#: step from 0.43125 m on also has a one-state stand stage, searched first
-#: (tools/run_seat_ladder.py)
+#: below 0.435 m TP's rise still got up but its stand state could not hold it (it fell
+#: backwards, and searching everything for 30-100 generations found nothing better, where
+#: the stand state alone stood within 20): every step also has a one-state stand stage,
+#: searched first by tools/run_seat_ladder.py
 STATE_STAGES.update({f"{s}_low_r{round(h * 10000)}": {"stand": {"trunk_upright": 3.0}}
-                     for s in ROBUST_LADDER_START for h in ROBUST_LADDER if h < 0.435})
+                     for s, (seats, _) in ROBUST_LADDERS.items() for h in seats[1:]
+                     if s != "TP" or h < 0.435})
+STATE_STAGES["AS_low_490"] = {"stand": {"trunk_upright": 3.0}}
 
 
 def robust_ladder(low, strategy: str) -> list:
-    out, above = [], ROBUST_LADDER[0]
-    init = ROBUST_LADDER_START[strategy]
-    for h in ROBUST_LADDER[1:]:
+    seats, init = ROBUST_LADDERS[strategy]
+    out, above = [], seats[0]
+    for h in seats[1:]:
         name = f"{strategy}_low_r{round(h * 10000)}"
         out.append(low.with_changes(
             name=name, chair={"seat": "normal", "seat_heights": [h, above]},
@@ -330,7 +341,7 @@ def main() -> None:
             if c == "low":
                 for st in low_seat_steps(sc, s):
                     write(st, HERE / "stages")
-                if s in ROBUST_LADDER_START:
+                if s in ROBUST_LADDERS:
                     for st in robust_ladder(sc, s):
                         write(st, HERE / "stages")
 

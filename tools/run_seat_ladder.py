@@ -3,7 +3,7 @@
     python tools/run_seat_ladder.py TP --from 4312 --init studies/sts3d/init/TP_low_r4350_best.par
         [--to 4140] [--workers 2] [--max-generations 40]
 
-The ladder's steps are tools/make_sts3d_scenarios.py's ROBUST_LADDER (stages/<S>_low_r<h>.toml,
+The ladder's steps are tools/make_sts3d_scenarios.py's ROBUST_LADDERS (stages/<S>_low_r<h>.toml,
 h in 0.1 mm: scored on that seat and the one above).  Below 0.435 m a step's rise still got
 the model up but the stand state could not hold it, and searching every parameter for 30-100
 generations found nothing that stood, while searching the stand state alone did within 20
@@ -33,7 +33,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 from make_state_search_init import state_search_init  # noqa: E402
-from make_sts3d_scenarios import ROBUST_LADDER  # noqa: E402
+from make_sts3d_scenarios import ROBUST_LADDERS  # noqa: E402
 
 STUDY = HERE.parent / "studies" / "sts3d"
 CHUNK, EXTRA = 5, 4
@@ -44,7 +44,9 @@ TRUNK_STDS = {"P3.lumbar_extension.P0": 0.05, "P3.thorax_extension.P0": 0.05}
 
 def steps(strategy: str, first: int, last: int) -> list:
     """The ladder's step names from ``first`` to ``last`` (0.1 mm), in order."""
-    codes = [round(h * 10000) for h in ROBUST_LADDER]
+    if strategy not in ROBUST_LADDERS:
+        raise SystemExit(f"no seat ladder for {strategy!r} (ladders: {', '.join(ROBUST_LADDERS)})")
+    codes = [round(h * 10000) for h in ROBUST_LADDERS[strategy][0][1:]]
     for c in (first, last):
         if c not in codes:
             raise SystemExit(f"no ladder step r{c} (steps: {', '.join(map(str, codes))})")
@@ -115,7 +117,8 @@ def main(argv=None) -> None:
     p.add_argument("strategy")
     p.add_argument("--from", dest="first", type=int, required=True,
                    help="first step, seat height in 0.1 mm (4312)")
-    p.add_argument("--to", dest="last", type=int, default=round(ROBUST_LADDER[-1] * 10000))
+    p.add_argument("--to", dest="last", type=int, default=4140,
+                   help="last step (default 4140: 0.414 m, the low seat)")
     p.add_argument("--init", type=Path, required=True, help="the first step's start .par")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--max-generations", type=int, default=40)
