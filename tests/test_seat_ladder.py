@@ -89,3 +89,46 @@ def test_until_standing_gives_up_at_the_limit(tool, tmp_path, monkeypatch):
                                    log=lines.append)
     assert calls == [5, 10, 12]
     assert all("falls" in s for s in lines)
+
+
+def test_a_step_searches_stand_then_rise_and_stand_then_everything(tool, tmp_path,
+                                                                  monkeypatch):
+    import shutil
+    stages = tmp_path / "stages"
+    stages.mkdir()
+    for suffix in ("", "_stand", "_risestand"):
+        shutil.copy(REPO / "studies/sts3d/stages" / f"TP_low_r4275{suffix}.toml", stages)
+    monkeypatch.setattr(tool, "STUDY", tmp_path)
+    starts, runs = [], []
+
+    class Start:
+        def write_par(self, path):
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text("")
+
+    def state_search_init(stage, best, states, stds):
+        starts.append((stage.name, states))
+        return Start()
+
+    def until_standing(scenario, folder, max_generations, workers, log):
+        runs.append((scenario.name, folder.name, scenario["optimizer"]["sigma"]))
+        return folder.name == stands_in
+
+    monkeypatch.setattr(tool, "state_search_init", state_search_init)
+    monkeypatch.setattr(tool, "until_standing", until_standing)
+    monkeypatch.setattr("stsbio.control.ParameterSet.read_par", staticmethod(lambda p: None))
+    stands_in = "TP_low_r4275_risestand"
+    assert tool.run_step("TP_low_r4275", tmp_path / "prev.par", 40, 2) == \
+        tmp_path / "results" / "TP_low_r4275_risestand" / "best.par"
+    assert starts == [("TP_low_r4275_stand", ("P3",)), ("TP_low_r4275_risestand", ("P2", "P3"))]
+    assert [r[1] for r in runs] == ["TP_low_r4275_stand", "TP_low_r4275_risestand"]
+    assert all(r[2] == tool.STAND_SIGMA for r in runs)
+    assert (tmp_path / "init" / "TP_low_r4275_risestand.par").is_file()
+    # nothing stands: the whole step last, from the rise-and-stand stage's best, then stop
+    starts.clear(), runs.clear()
+    stands_in = None
+    with pytest.raises(SystemExit, match="TP_low_r4275: no candidate stands"):
+        tool.run_step("TP_low_r4275", tmp_path / "prev.par", 40, 2)
+    assert [r[1] for r in runs] == ["TP_low_r4275_stand", "TP_low_r4275_risestand",
+                                    "TP_low_r4275"]
+    assert runs[-1][2] == 0.3

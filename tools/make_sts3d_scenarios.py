@@ -258,11 +258,12 @@ ROBUST_LADDERS = {
     "AS": ((0.49, 0.4825, 0.475, 0.4675, 0.46, 0.4525, 0.445, 0.4375) + _BELOW_435,
            "../init/AS_low_490_stand_best.par")}
 ROBUST_LADDER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 20}
-#: below 0.435 m TP's rise still got up but its stand state could not hold it (it fell
-#: backwards, and searching everything for 30-100 generations found nothing better, where
-#: the stand state alone stood within 20): every step also has a one-state stand stage,
-#: searched first by tools/run_seat_ladder.py
-STATE_STAGES.update({f"{s}_low_r{round(h * 10000)}": {"stand": {"trunk_upright": 3.0}}
+#: below 0.435 m, searching every parameter of a TP step for 30-100 generations found
+#: nothing that stood, where the stand state alone (0.43125 m), or the rise and stand
+#: states together (0.4275 m), stood within 20: every step also has these state stages,
+#: which tools/run_seat_ladder.py searches first ("stand": P3, "risestand": P2 and P3)
+STATE_STAGES.update({f"{s}_low_r{round(h * 10000)}": {"stand": {"trunk_upright": 3.0},
+                                                      "risestand": {"trunk_upright": 3.0}}
                      for s, (seats, _) in ROBUST_LADDERS.items() for h in seats[1:]
                      if s != "TP" or h < 0.435})
 STATE_STAGES["AS_low_490"] = {"stand": {"trunk_upright": 3.0}}

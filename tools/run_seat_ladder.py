@@ -3,22 +3,28 @@
     python tools/run_seat_ladder.py TP --from 4312 --init studies/sts3d/init/TP_low_r4350_best.par
         [--to 4140] [--workers 2] [--max-generations 40]
 
-The ladder's steps are tools/make_sts3d_scenarios.py's ROBUST_LADDERS (stages/<S>_low_r<h>.toml,
-h in 0.1 mm: scored on that seat and the one above).  Below 0.435 m a step's rise still got
-the model up but the stand state could not hold it, and searching every parameter for 30-100
-generations found nothing that stood, while searching the stand state alone did within 20
-(TP_low_r4312, session 11).  So each step runs
+The ladder's steps are tools/make_sts3d_scenarios.py's ROBUST_LADDERS
+(stages/<S>_low_r<h>.toml, h in 0.1 mm: scored on that seat and the one above).  Below
+0.435 m a step's rise still got the model up but the stand state could not hold it, and
+searching every parameter for 30-100 generations found nothing that stood, while searching
+the stand state alone did within 20 (TP_low_r4312, session 11).  So each step runs these,
+each from the one before's best (the first from the step before's best, or ``--init``),
+until one stands:
 
-1. its stand stage (stages/<S>_low_r<h>_stand.toml, only the stand state P3 searched, sigma
-   0.5) from the step before's best (``--init`` for the first), the start written by
-   tools/make_state_search_init.py (the trunk motors' targets with std 0.05 rad);
-2. only when that never stands: the whole step (every parameter, the step's sigma) from the
-   stand stage's best.
+1. its stand stage (stages/<S>_low_r<h>_stand.toml: only the stand state P3 searched);
+2. its rise-and-stand stage (stages/<S>_low_r<h>_risestand.toml: P2 and P3; TP_low_r4275,
+   where P3 alone and then every parameter had found nothing in 40 generations each);
+3. the whole step (stages/<S>_low_r<h>.toml: every parameter, the step's sigma).
+
+The state stages' starts are written by tools/make_state_search_init.py (the trunk motors'
+targets with std 0.05 rad) and run with sigma 0.5 (0.4 for TP_low_r4275's rise-and-stand
+stage, which ran by hand before this tool had it).
 
 Each run goes in chunks of ``CHUNK`` generations until its best stands on every seat (no
 fall, the pelvis at least ``STAND_HEIGHT`` m from 1.5 s on: a rise that stands, if lower
 than the study's 0.88 m, which the last step is then refined for), then ``EXTRA``
-generations more, at most ``--max-generations``.  A step that still falls stops the ladder (exit status 1).
+generations more, at most ``--max-generations``.  A step that still falls stops the ladder
+(exit status 1).
 Results in studies/sts3d/results/<stage name>; rerunning the same command resumes (each
 run's checkpoints) and skips the steps that stand.
 """
@@ -90,26 +96,33 @@ def until_standing(scenario, folder: Path, max_generations: int, workers: int, l
     return False
 
 
+#: a step's state stages, searched in this order (each from the one before's best):
+#: (stage name, the controller states it searches)
+STATE_STAGES = (("stand", ("P3",)), ("risestand", ("P2", "P3")))
+
+
 def run_step(name: str, init: Path, max_generations: int, workers: int, log=print) -> Path:
     """One ladder step from ``init``; returns the best .par that stands (SystemExit if none)."""
     from stsbio.control import ParameterSet
     from stsbio.scenario import load_scenario
-    stage = load_scenario(STUDY / "stages" / f"{name}_stand.toml")
-    start = stage.path(stage["controller"]["init"])
-    out = STUDY / "results" / stage.name
-    if not (out / "checkpoint.pkl").is_file():
-        state_search_init(stage, ParameterSet.read_par(init), states=("P3",),
-                          stds=TRUNK_STDS).write_par(start)
-    if until_standing(stage.with_changes(optimizer={"sigma": STAND_SIGMA}), out,
-                      max_generations, workers, log):
-        return out / "best.par"
+    start = init
+    for stage_name, states in STATE_STAGES:
+        stage = load_scenario(STUDY / "stages" / f"{name}_{stage_name}.toml")
+        out = STUDY / "results" / stage.name
+        if not (out / "checkpoint.pkl").is_file():
+            state_search_init(stage, ParameterSet.read_par(start), states=states,
+                              stds=TRUNK_STDS).write_par(stage.path(stage["controller"]["init"]))
+        if until_standing(stage.with_changes(optimizer={"sigma": STAND_SIGMA}), out,
+                          max_generations, workers, log):
+            return out / "best.par"
+        start = out / "best.par"
     whole = load_scenario(STUDY / "stages" / f"{name}.toml")
-    whole = whole.with_changes(controller={"init": str((out / "best.par").resolve())})
+    whole = whole.with_changes(controller={"init": str(start.resolve())})
     full = STUDY / "results" / name
     if until_standing(whole, full, max_generations, workers, log):
         return full / "best.par"
     raise SystemExit(f"{name}: no candidate stands on every seat after {max_generations} "
-                     f"generations of {stage.name} and of {name}")
+                     f"generations of each of its stages")
 
 
 def main(argv=None) -> None:
