@@ -11,6 +11,8 @@ from typing import Optional
 
 import numpy as np
 
+from .horizon import past_window
+
 __all__ = ["Check", "solution_checks", "study_checks", "STAND_HEIGHT", "PUSH_OFF_METRIC"]
 
 STAND_HEIGHT = 0.88          # m, pelvis, from STAND_FROM to the end
@@ -35,9 +37,12 @@ class Check:
     requirement: str
     passed: Optional[bool]
     value: str
+    informational: bool = False   # shown beside the checks, never judged (passed None)
 
     @property
     def label(self) -> str:
+        if self.informational:
+            return "info"
         return {True: "pass", False: "FAIL", None: "n/a"}[self.passed]
 
 
@@ -80,8 +85,10 @@ def _recorded_fitness(sol) -> Optional[float]:
         return None
 
 
-def solution_checks(a) -> list:
-    """The per-solution checks of one :class:`~stsbio.study.analysis.Analysis`."""
+def solution_checks(a, past: bool = True) -> list:
+    """The per-solution checks of one :class:`~stsbio.study.analysis.Analysis`; ``past``:
+    add the informational :func:`~stsbio.study.horizon.past_window` line (one more
+    simulation, 1 s longer)."""
     rp, m = a.replay, a.metrics
     ev, rec, model = rp.evaluation, rp.evaluation.record, rp.model
     sim = rp.setup.scenario["simulation"]
@@ -164,6 +171,11 @@ def solution_checks(a) -> list:
             out.append(Check("does not push off", f"peak push-off (arms on the legs or chair) "
                              f"< {PUSH_OFF_MIN} BW per arm", bool(max(r, l) < PUSH_OFF_MIN),
                              f"right {r:.3f}, left {l:.3f} BW"))
+    if past:
+        p = past_window(rp)
+        out.append(Check("keeps standing past the window", f"not asked: the replay "
+                         f"{p.until - p.duration:g} s longer than the optimized "
+                         f"{p.duration:g} s", None, p.describe(), informational=True))
     return out
 
 

@@ -90,6 +90,7 @@ _CSS = """body{font-family:sans-serif;max-width:1400px;margin:1em auto;padding:0
 table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #bbb;padding:3px 7px;
 font-size:13px;vertical-align:top}th{background:#eee}.fail td{background:#fdd}
 .pass td:nth-child(3){color:#060}.na td:nth-child(3){color:#777}.missing td{color:#777}
+.info td{color:#555;font-style:italic}
 small.thesis{color:#555}img{max-width:100%;border:1px solid #ddd;margin:4px 0}
 pre{white-space:pre-wrap;background:#f6f6f6;padding:.6em}"""
 
