@@ -130,7 +130,9 @@ def test_figures_and_outputs_written(planar_report):
     assert "knee_angle_r" in mot.columns and mot.attrs.get("in_degrees", True)
     acc = pd.read_csv(out / "acceptance.csv", keep_default_na=False)
     assert {"stands", "stands upright", "no fall", "peak vertical GRF", "metabolic energy"} <= set(acc["check"])
-    assert set(acc["result"]) <= {"pass", "FAIL", "n/a"}
+    assert set(acc["result"]) <= {"pass", "FAIL", "n/a", "info"}
+    past = acc.loc[acc["check"] == "keeps standing past the window", "result"]
+    assert len(past) and (past == "info").all()
 
 
 def test_sts3d_missing_solutions_are_listed(tmp_path):
