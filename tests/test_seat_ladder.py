@@ -91,12 +91,12 @@ def test_until_standing_gives_up_at_the_limit(tool, tmp_path, monkeypatch):
     assert all("falls" in s for s in lines)
 
 
-def test_a_step_searches_stand_then_rise_and_stand_then_everything(tool, tmp_path,
-                                                                  monkeypatch):
+def test_a_step_searches_stand_then_rise_and_stand_then_everything_then_stand(
+        tool, tmp_path, monkeypatch):
     import shutil
     stages = tmp_path / "stages"
     stages.mkdir()
-    for suffix in ("", "_stand", "_risestand"):
+    for suffix in ("", "_stand", "_risestand", "_restand"):
         shutil.copy(REPO / "studies/sts3d/stages" / f"TP_low_r4275{suffix}.toml", stages)
     monkeypatch.setattr(tool, "STUDY", tmp_path)
     starts, runs = [], []
@@ -124,11 +124,18 @@ def test_a_step_searches_stand_then_rise_and_stand_then_everything(tool, tmp_pat
     assert [r[1] for r in runs] == ["TP_low_r4275_stand", "TP_low_r4275_risestand"]
     assert all(r[2] == tool.STAND_SIGMA for r in runs)
     assert (tmp_path / "init" / "TP_low_r4275_risestand.par").is_file()
-    # nothing stands: the whole step last, from the rise-and-stand stage's best, then stop
+    # the whole step, from the rise-and-stand stage's best, then the stand state again
+    starts.clear(), runs.clear()
+    stands_in = "TP_low_r4275_restand"
+    assert tool.run_step("TP_low_r4275", tmp_path / "prev.par", 40, 2) == \
+        tmp_path / "results" / "TP_low_r4275_restand" / "best.par"
+    assert [r[1] for r in runs] == ["TP_low_r4275_stand", "TP_low_r4275_risestand",
+                                    "TP_low_r4275", "TP_low_r4275_restand"]
+    assert runs[2][2] == 0.3 and runs[3][2] == tool.STAND_SIGMA
+    assert starts[-1] == ("TP_low_r4275_restand", ("P3",))
+    # nothing stands: stop
     starts.clear(), runs.clear()
     stands_in = None
     with pytest.raises(SystemExit, match="TP_low_r4275: no candidate stands"):
         tool.run_step("TP_low_r4275", tmp_path / "prev.par", 40, 2)
-    assert [r[1] for r in runs] == ["TP_low_r4275_stand", "TP_low_r4275_risestand",
-                                    "TP_low_r4275"]
-    assert runs[-1][2] == 0.3
+    assert len(runs) == 4

@@ -261,9 +261,12 @@ ROBUST_LADDER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 20}
 #: below 0.435 m, searching every parameter of a TP step for 30-100 generations found
 #: nothing that stood, where the stand state alone (0.43125 m), or the rise and stand
 #: states together (0.4275 m), stood within 20: every step also has these state stages,
-#: which tools/run_seat_ladder.py searches first ("stand": P3, "risestand": P2 and P3)
+#: which tools/run_seat_ladder.py searches first ("stand": P3, "risestand": P2 and P3);
+#: "restand" (P3 again) after everything was searched (0.42 m: no fall, but the pelvis sank
+#: to 0.748 m, until the stand state alone was searched again)
 STATE_STAGES.update({f"{s}_low_r{round(h * 10000)}": {"stand": {"trunk_upright": 3.0},
-                                                      "risestand": {"trunk_upright": 3.0}}
+                                                      "risestand": {"trunk_upright": 3.0},
+                                                      "restand": {"trunk_upright": 3.0}}
                      for s, (seats, _) in ROBUST_LADDERS.items() for h in seats[1:]
                      if s != "TP" or h < 0.435})
 STATE_STAGES["AS_low_490"] = {"stand": {"trunk_upright": 3.0}}

@@ -14,7 +14,9 @@ until one stands:
 1. its stand stage (stages/<S>_low_r<h>_stand.toml: only the stand state P3 searched);
 2. its rise-and-stand stage (stages/<S>_low_r<h>_risestand.toml: P2 and P3; TP_low_r4275,
    where P3 alone and then every parameter had found nothing in 40 generations each);
-3. the whole step (stages/<S>_low_r<h>.toml: every parameter, the step's sigma).
+3. the whole step (stages/<S>_low_r<h>.toml: every parameter, the step's sigma);
+4. its stand stage again from the whole step's best (stages/<S>_low_r<h>_restand.toml;
+   TP_low_r4200: the whole step's best did not fall, but sank to 0.748 m).
 
 The state stages' starts are written by tools/make_state_search_init.py (the trunk motors'
 targets with std 0.05 rad) and run with sigma 0.5 (0.4 for TP_low_r4275's rise-and-stand
@@ -101,12 +103,17 @@ def until_standing(scenario, folder: Path, max_generations: int, workers: int, l
 STATE_STAGES = (("stand", ("P3",)), ("risestand", ("P2", "P3")))
 
 
-def run_step(name: str, init: Path, max_generations: int, workers: int, log=print) -> Path:
-    """One ladder step from ``init``; returns the best .par that stands (SystemExit if none)."""
+#: the state stage searched again after the whole step, from its best
+AFTER_WHOLE = (("restand", ("P3",)),)
+
+
+def _state_stages(name: str, start: Path, stages, max_generations: int, workers: int,
+                  log) -> Path | None:
+    """Run a step's state stages in turn, each from the one before's best; the best .par
+    of the first that stands, or None."""
     from stsbio.control import ParameterSet
     from stsbio.scenario import load_scenario
-    start = init
-    for stage_name, states in STATE_STAGES:
+    for stage_name, states in stages:
         stage = load_scenario(STUDY / "stages" / f"{name}_{stage_name}.toml")
         out = STUDY / "results" / stage.name
         if not (out / "checkpoint.pkl").is_file():
@@ -116,11 +123,24 @@ def run_step(name: str, init: Path, max_generations: int, workers: int, log=prin
                           max_generations, workers, log):
             return out / "best.par"
         start = out / "best.par"
+    return None
+
+
+def run_step(name: str, init: Path, max_generations: int, workers: int, log=print) -> Path:
+    """One ladder step from ``init``; returns the best .par that stands (SystemExit if none)."""
+    from stsbio.scenario import load_scenario
+    found = _state_stages(name, init, STATE_STAGES, max_generations, workers, log)
+    if found is not None:
+        return found
+    start = STUDY / "results" / f"{name}_{STATE_STAGES[-1][0]}" / "best.par"
     whole = load_scenario(STUDY / "stages" / f"{name}.toml")
     whole = whole.with_changes(controller={"init": str(start.resolve())})
     full = STUDY / "results" / name
     if until_standing(whole, full, max_generations, workers, log):
         return full / "best.par"
+    found = _state_stages(name, full / "best.par", AFTER_WHOLE, max_generations, workers, log)
+    if found is not None:
+        return found
     raise SystemExit(f"{name}: no candidate stands on every seat after {max_generations} "
                      f"generations of each of its stages")
 
