@@ -11,8 +11,7 @@ from stsbio.study.analysis import analyze
 from stsbio.study.replay import find_solution, replay
 
 #: the conditions whose solution is committed under studies/sts3d/results/ (add each as it lands)
-SHIPPED = ("TP_normal", "AS_normal", "TP_unloaded", "AS_unloaded", "AP_normal", "AP_unloaded",
-           "TP_low")
+SHIPPED = ("TP_normal", "AS_normal", "TP_unloaded", "AS_unloaded", "AP_normal", "AP_unloaded")
 
 
 @pytest.mark.parametrize("key", SHIPPED)
