@@ -30,6 +30,7 @@ def _measures(status="completed", **seats):
 def test_steps_run_from_first_to_last_in_ladder_order(tool):
     assert tool.steps("TP", 4312, 4238) == ["TP_low_r4312", "TP_low_r4275", "TP_low_r4238"]
     assert tool.steps("AP", 4140, 4140) == ["AP_low_r4140"]
+    assert tool.steps("TP", 4200) == ["TP_low_r4200", "TP_low_r4170", "TP_low_r4140"]
     for strategy, first in (("TP", 4312), ("AP", 4825), ("AS", 4825)):
         names = tool.steps(strategy, first, 4140)
         assert names[0] == f"{strategy}_low_r{first}" and names[-1] == f"{strategy}_low_r4140"

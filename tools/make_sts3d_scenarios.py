@@ -264,9 +264,10 @@ ROBUST_LADDER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 20}
 #: which tools/run_seat_ladder.py searches first ("stand": P3, "risestand": P2 and P3);
 #: "restand" (P3 again) after everything was searched (0.42 m: no fall, but the pelvis sank
 #: to 0.748 m, until the stand state alone was searched again)
-STATE_STAGES.update({f"{s}_low_r{round(h * 10000)}": {"stand": {"trunk_upright": 3.0},
-                                                      "risestand": {"trunk_upright": 3.0},
-                                                      "restand": {"trunk_upright": 3.0}}
+#: ladder stage name -> the controller states it searches
+LADDER_STAGES = {"stand": ("P3",), "risestand": ("P2", "P3"), "restand": ("P3",)}
+STATE_STAGES.update({f"{s}_low_r{round(h * 10000)}": {stage: {"trunk_upright": 3.0}
+                                                      for stage in LADDER_STAGES}
                      for s, (seats, _) in ROBUST_LADDERS.items() for h in seats[1:]
                      if s != "TP" or h < 0.435})
 STATE_STAGES["AS_low_490"] = {"stand": {"trunk_upright": 3.0}}

@@ -41,7 +41,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 from make_state_search_init import state_search_init  # noqa: E402
-from make_sts3d_scenarios import ROBUST_LADDERS  # noqa: E402
+from make_sts3d_scenarios import LADDER_STAGES, ROBUST_LADDERS, STANDS_THROUGH  # noqa: E402
 
 STUDY = HERE.parent / "studies" / "sts3d"
 CHUNK, EXTRA = 5, 4
@@ -50,11 +50,12 @@ STAND_HEIGHT = 0.85
 TRUNK_STDS = {"P3.lumbar_extension.P0": 0.05, "P3.thorax_extension.P0": 0.05}
 
 
-def steps(strategy: str, first: int, last: int) -> list:
-    """The ladder's step names from ``first`` to ``last`` (0.1 mm), in order."""
+def steps(strategy: str, first: int, last: int | None = None) -> list:
+    """The ladder's step names from ``first`` to ``last`` (0.1 mm; None: its last), in order."""
     if strategy not in ROBUST_LADDERS:
         raise SystemExit(f"no seat ladder for {strategy!r} (ladders: {', '.join(ROBUST_LADDERS)})")
     codes = [round(h * 10000) for h in ROBUST_LADDERS[strategy][0][1:]]
+    last = codes[-1] if last is None else last
     for c in (first, last):
         if c not in codes:
             raise SystemExit(f"no ladder step r{c} (steps: {', '.join(map(str, codes))})")
@@ -64,18 +65,15 @@ def steps(strategy: str, first: int, last: int) -> list:
 def stands(measures: dict, height: float = STAND_HEIGHT) -> bool:
     """Whether a ``best_measures.json`` says the model stands on every seat it was scored on
     (keys ``"<seat>:stands_through"``, whose value is the largest shortfall of the pelvis
-    below its ``min_height`` after 1.5 s, and ``"<seat>:Survival"``)."""
+    below its ``min_height`` (the stage scenarios' STANDS_THROUGH) after 1.5 s, and
+    ``"<seat>:Survival"``)."""
+    floor = STANDS_THROUGH["min_height"]
     m = measures["measures"]
     seats = sorted({k.split(":")[0] for k in m if ":" in k}) or [""]
     key = (lambda s, n: f"{s}:{n}") if seats != [""] else (lambda s, n: n)
     return measures.get("status") == "completed" and all(
         m[key(s, "Survival")]["score"] == 0.0
-        and m[key(s, "stands_through")]["value"] <= 0.895 - height + 1e-12 for s in seats)
-
-
-def _best(folder: Path):
-    f = folder / "best_measures.json"
-    return json.loads(f.read_text()) if f.is_file() else None
+        and m[key(s, "stands_through")]["value"] <= floor - height + 1e-12 for s in seats)
 
 
 def until_standing(scenario, folder: Path, max_generations: int, workers: int, log=print) -> bool:
@@ -86,8 +84,8 @@ def until_standing(scenario, folder: Path, max_generations: int, workers: int, l
         g = min(g + CHUNK, max_generations)
         optimize_scenario(scenario, folder, [1], workers=workers, resume=True,
                           max_generations=g, progress=False)
-        best = _best(folder)
-        ok = best is not None and stands(best)
+        best = json.loads((folder / "best_measures.json").read_text())
+        ok = stands(best)
         log(f"{time.strftime('%H:%M:%S')} {scenario.name}: {g} generations, best "
             f"{best['fitness']:.1f} at {best['generation']}: {'stands' if ok else 'falls'}")
         if ok:
@@ -98,13 +96,9 @@ def until_standing(scenario, folder: Path, max_generations: int, workers: int, l
     return False
 
 
-#: a step's state stages, searched in this order (each from the one before's best):
-#: (stage name, the controller states it searches)
-STATE_STAGES = (("stand", ("P3",)), ("risestand", ("P2", "P3")))
-
-
-#: the state stage searched again after the whole step, from its best
-AFTER_WHOLE = (("restand", ("P3",)),)
+#: a step's state stages searched before the whole step, in this order, and the one
+#: searched again after it (names of make_sts3d_scenarios.LADDER_STAGES)
+BEFORE_WHOLE, AFTER_WHOLE = ("stand", "risestand"), ("restand",)
 
 
 def _state_stages(name: str, start: Path, stages, max_generations: int, workers: int,
@@ -113,11 +107,11 @@ def _state_stages(name: str, start: Path, stages, max_generations: int, workers:
     of the first that stands, or None."""
     from stsbio.control import ParameterSet
     from stsbio.scenario import load_scenario
-    for stage_name, states in stages:
+    for stage_name in stages:
         stage = load_scenario(STUDY / "stages" / f"{name}_{stage_name}.toml")
         out = STUDY / "results" / stage.name
         if not (out / "checkpoint.pkl").is_file():
-            state_search_init(stage, ParameterSet.read_par(start), states=states,
+            state_search_init(stage, ParameterSet.read_par(start), states=LADDER_STAGES[stage_name],
                               stds=TRUNK_STDS).write_par(stage.path(stage["controller"]["init"]))
         if until_standing(stage.with_changes(optimizer={"sigma": STAND_SIGMA}), out,
                           max_generations, workers, log):
@@ -129,10 +123,10 @@ def _state_stages(name: str, start: Path, stages, max_generations: int, workers:
 def run_step(name: str, init: Path, max_generations: int, workers: int, log=print) -> Path:
     """One ladder step from ``init``; returns the best .par that stands (SystemExit if none)."""
     from stsbio.scenario import load_scenario
-    found = _state_stages(name, init, STATE_STAGES, max_generations, workers, log)
+    found = _state_stages(name, init, BEFORE_WHOLE, max_generations, workers, log)
     if found is not None:
         return found
-    start = STUDY / "results" / f"{name}_{STATE_STAGES[-1][0]}" / "best.par"
+    start = STUDY / "results" / f"{name}_{BEFORE_WHOLE[-1]}" / "best.par"
     whole = load_scenario(STUDY / "stages" / f"{name}.toml")
     whole = whole.with_changes(controller={"init": str(start.resolve())})
     full = STUDY / "results" / name
@@ -150,8 +144,8 @@ def main(argv=None) -> None:
     p.add_argument("strategy")
     p.add_argument("--from", dest="first", type=int, required=True,
                    help="first step, seat height in 0.1 mm (4312)")
-    p.add_argument("--to", dest="last", type=int, default=4140,
-                   help="last step (default 4140: 0.414 m, the low seat)")
+    p.add_argument("--to", dest="last", type=int,
+                   help="last step (default: the ladder's last, 4140: 0.414 m, the low seat)")
     p.add_argument("--init", type=Path, required=True, help="the first step's start .par")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--max-generations", type=int, default=40)

@@ -39,12 +39,9 @@ def past_window(rp, extra: float = PAST_WINDOW) -> PastWindow:
     (its nominal seat, as the replay)."""
     from ..scenario import SimulationObjective, load_scenario
     sc = load_scenario(rp.solution.scenario)
-    seats = sc["chair"].get("seat_heights")
-    if seats:
-        sc = sc.with_changes(chair={"seat_heights": None, "seat_height": seats[0]})
     duration = float(sc["simulation"]["duration"])
-    sc = sc.with_changes(simulation={"duration": duration + extra})
-    objective = SimulationObjective(sc)
+    objective = SimulationObjective(sc.with_changes(simulation={"duration": duration + extra}))
+    objective = objective.seats[0] if objective.seats else objective
     ev = objective.evaluate({n: rp.parameters[n] for n in objective.template.names})
     rec = ev.record
     after = rec.t > duration
