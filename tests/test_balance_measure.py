@@ -18,11 +18,12 @@ def model():
     return compile_model(read_osim(str(resolve_model_path("H1120_planar"))))
 
 
-def rec_of(model, t, q, seat=None, status="completed"):
+def rec_of(model, t, q, seat=None, status="completed", u=None):
     k, m, n = t.size, model.n_muscles, model.n_coordinates
     z = np.zeros((k, m))
     contact = {} if seat is None else {"seat": seat}
-    return MeasureInput(model=model, t=t, q=q, u=np.zeros((k, n)), excitation=z,
+    u = np.zeros((k, n)) if u is None else u
+    return MeasureInput(model=model, t=t, q=q, u=u, excitation=z,
                         activation=z, fiber_length=z + 0.1, force=z,
                         motor_torque=np.zeros((k, 0)), contact=contact,
                         duration=float(t[-1]), status=status)
@@ -65,6 +66,30 @@ def test_mass_centre_distance_outside_the_shrunk_foot_box(model):
     q2[:, list(model.coordinate_names).index("pelvis_tx")] = 0.7
     assert BalanceOverFeet(margin=margin).value(rec_of(model, t, q2)) == \
         pytest.approx(behind, rel=1e-9)
+
+
+def test_extrapolated_mass_centre_adds_the_velocity_over_omega0(model):
+    """Hof's xCoM: upright and still it is the mass centre; moving back at 0.3 m/s it lies
+    0.3 / sqrt(g / l) behind it (l: mass centre above the foot spheres)."""
+    from stsbio.measures.record import GRAVITY
+    t = np.linspace(0.0, 1.0, 201)
+    q = np.zeros((t.size, model.n_coordinates))
+    still = rec_of(model, t, q)
+    xcom = BalanceOverFeet(extrapolated=True)
+    assert xcom.value(still) == BalanceOverFeet().value(still) == 0.0
+    u = np.zeros_like(q)
+    u[:, list(model.coordinate_names).index("pelvis_tx")] = -0.3   # the whole body, backwards
+    idx, loc = foot_spheres(model)
+    p, c = np.empty_like(loc), np.empty(3)
+    model._sys.station_positions(q[0], idx, loc, p)
+    model._sys.center_of_mass(q[0], c)
+    ahead_of_heels = c[0] - p[:, 0].min()
+    back = 0.3 * math.sqrt((c[1] - p[:, 1].mean()) / GRAVITY)
+    assert back > ahead_of_heels > 0                             # xCoM behind the heels
+    moving = rec_of(model, t, q, u=u)
+    assert xcom.value(moving) == pytest.approx(back - ahead_of_heels, rel=1e-9)
+    assert BalanceOverFeet().value(moving) == 0.0                # the mass centre itself: over the feet
+    assert make_measure({"type": "BalanceOverFeet", "extrapolated": True}).extrapolated
 
 
 def test_counts_only_from_seat_off(model):

@@ -272,6 +272,35 @@ STATE_STAGES.update({f"{s}_low_r{round(h * 10000)}": {stage: {"trunk_upright": 3
                      if s != "TP" or h < 0.435})
 STATE_STAGES["AS_low_490"] = {"stand": {"trunk_upright": 3.0}}
 
+#: hold stages (stages/<step>_hold.toml): a step's stand stage simulated to ``duration`` s
+#: instead of 3 s, so that its measures (no fall, pelvis height, mass centre over the feet)
+#: also score the second after the study's window.  TP_low_r4140's restand best passed
+#: every check at 0.414 m but ended leaning back, the feet ahead of the hips, and fell at
+#: 3.19 s: within 3 s nothing scored the fall in progress.  To 4 s ("hold": 25 generations
+#: of P3 kept only the 0.417 m seat standing) and to 3.5 s ("hold35": 17, the same).  Its
+#: mass centre passed behind the feet from 2.2 s (24 cm behind their middle at 3 s) while
+#: BalanceOverFeet, averaged from seat-off (1.2 s), charged only a few cm: "balance" adds
+#: the same measure from 2 s on, weighed 10x (P3: 19 generations, no better than its
+#: start); "risebalance" searches the rise state with it (22: the same); "balance3" is
+#: "balance" in the study's 3 s (best at generation 16 of 28: stands to 3 s on both seats
+#: but falls at 3.21 s).  "capture" charges Hof's extrapolated mass centre (position plus
+#: velocity / omega0) outside the feet from 2 s, which sees a fall in progress by 3 s.
+#: step -> stage name -> (the states searched, duration s, measures added)
+BALANCE_LATE = {"type": "BalanceOverFeet", "name": "balance_late", "start_time": 2.0,
+                "weight": 3000.0}
+CAPTURE_LATE = dict(BALANCE_LATE, name="capture_late", extrapolated=True)
+HOLD_STAGES = {"TP_low_r4140": {"hold": (("P3",), 4.0, ()), "hold35": (("P3",), 3.5, ()),
+                                "balance": (("P3",), 3.5, (BALANCE_LATE,)),
+                                "risebalance": (("P2", "P3"), 3.5, (BALANCE_LATE,)),
+                                "balance3": (("P3",), 3.0, (BALANCE_LATE,)),
+                                "capture": (("P3",), 3.0, (CAPTURE_LATE,))}}
+
+
+def hold_stage(sc, stage: str, duration: float, added=()):
+    held = state_stage(sc, stage, {"trunk_upright": 3.0})
+    return held.with_changes(simulation={"duration": duration},
+                             measures=list(held.measures) + [dict(m) for m in added])
+
 
 def robust_ladder(low, strategy: str) -> list:
     seats, init = ROBUST_LADDERS[strategy]
@@ -337,6 +366,8 @@ def main() -> None:
             write(state_stage(sc, stage, weights), HERE / "stages")
         for stage, heights in ROBUST_STAGES.get(sc.name, {}).items():
             write(robust_stage(sc, stage, heights), HERE / "stages")
+        for stage, (_, duration, added) in HOLD_STAGES.get(sc.name, {}).items():
+            write(hold_stage(sc, stage, duration, added), HERE / "stages")
     for s in STRATEGIES:
         for c in CONDITIONS:
             sc = scenario(base, s, c)

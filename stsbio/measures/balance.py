@@ -16,6 +16,13 @@ Seat-off (:func:`seat_off_time`): the first time the ``seat`` contact force stay
 model still seated at ``latest_seat_off`` (s) counts from then, so staying seated with the
 mass centre behind the feet is not free; with the default (inf) a run that never leaves the
 seat scores 0 here (the height measure scores it).
+
+``extrapolated = true`` measures Hof's extrapolated mass centre instead (Hof, Gazendam &
+Sinke 2005, J Biomech 38:1-8): x + v / omega0, omega0 = sqrt(g / l), with l the mass
+centre's height above the foot spheres' mean height.  A body over its feet but moving
+off them at the window's end (a fall in progress, which no check within the window sees)
+scores there already: TP_low_r4140's restand best had its mass centre inside the foot box
+until 2.5 s and fell backwards at 3.19 s.
 """
 from __future__ import annotations
 
@@ -26,7 +33,7 @@ import numpy as np
 
 from ..simulation.trajectory import sample_rows
 from .base import Measure, time_average
-from .record import KINEMATICS_INTERVAL
+from .record import GRAVITY, KINEMATICS_INTERVAL
 
 __all__ = ["BalanceOverFeet", "SeatOffTime", "seat_off_time", "foot_spheres"]
 
@@ -80,6 +87,7 @@ class BalanceOverFeet(Measure):
     margin: float = 0.0
     seat_off_bw: float = 0.01
     latest_seat_off: float = math.inf
+    extrapolated: bool = False
 
     kind = "BalanceOverFeet"
 
@@ -99,7 +107,7 @@ class BalanceOverFeet(Measure):
         rows = sample_rows(rec.t, KINEMATICS_INTERVAL)
         rows = rows[(rec.t[rows] >= start - 1e-12) & (rec.t[rows] <= stop + 1e-12)]
         p = np.empty_like(loc)
-        c = np.empty(3)
+        c, v = np.empty(3), np.empty(3)
         t, d = [], []
         for i in rows:
             q = rec.q[i]
@@ -108,6 +116,11 @@ class BalanceOverFeet(Measure):
             q = np.ascontiguousarray(q)
             m._sys.station_positions(q, idx, loc, p)
             m._sys.center_of_mass(q, c)
+            if self.extrapolated:
+                m._sys.center_of_mass_velocity(q, np.ascontiguousarray(rec.u[i]), v)
+                length = c[1] - p[:, 1].mean()
+                if length > 0:
+                    c[[0, 2]] += v[[0, 2]] * math.sqrt(length / GRAVITY)
             lo = p[:, [0, 2]].min(axis=0) + self.margin
             hi = p[:, [0, 2]].max(axis=0) - self.margin
             e = np.maximum(lo - c[[0, 2]], 0.0) + np.maximum(c[[0, 2]] - hi, 0.0)
