@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from stsbio.control import ParameterSet
+from stsbio.control.search_space import ARM_PARAMETER
 from stsbio.scenario import load_scenario
 from stsbio.scenario.setup import build
 
@@ -26,7 +27,7 @@ def test_arm_parameters_get_the_wide_std_and_the_rest_keep_the_template(tmp_path
     out = tmp_path / "arms.par"
     tool.main([str(scenario.source), str(best_par), str(out), "--arm-std", "0.2"])
     par = ParameterSet.read_par(out)
-    arm = np.array([bool(tool.ARM_PARAMETER.match(n)) for n in par.names])
+    arm = np.array([bool(ARM_PARAMETER.match(n)) for n in par.names])
     assert 600 < arm.sum() < len(par.names) - 300          # 14 arm muscles of 26 per side
     assert np.all(par.std[arm] == 0.2)
     template = build(scenario).template
@@ -35,14 +36,14 @@ def test_arm_parameters_get_the_wide_std_and_the_rest_keep_the_template(tmp_path
     for name in ("P1.VAS.C0", "P2.DEL1.C0", "P1.LATD-pelvis_tilt.KP"):
         assert par[name] == best[name]
         assert par.mean[par.names.index(name)] == best[name]
-    assert tool.ARM_PARAMETER.match("P2.TRIL.KL") and not tool.ARM_PARAMETER.match("P2.VAS-HAM.KL")
+    assert ARM_PARAMETER.match("P2.TRIL.KL") and not ARM_PARAMETER.match("P2.VAS-HAM.KL")
 
 
 def test_quiet_arms_sets_arm_gains_and_leaves_the_source_alone():
     import sys
     from pathlib import Path
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tools"))
-    from make_arm_search_init import QUIET_C0, quiet_arms
+    from stsbio.control.search_space import QUIET_C0, quiet_arms
     from stsbio.control import ParameterSet
     names = ["P1.LATD.C0", "P1.LATD.KL", "P2.PECM2-DEL1.KF", "P1.TRIL-pelvis_tilt.KP",
              "P1.TRIL-pelvis_tilt.P0", "P1.VAS.KL"]

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from stsbio.control import ParameterSet
+from stsbio.control.search_space import ARM_PARAMETER
 from stsbio.scenario import load_scenario
 from stsbio.scenario.setup import build
 
@@ -54,7 +55,7 @@ def test_arm_states_search_only_their_arm_muscles_beside_whole_states(template):
     par = tool.state_search_init(sc, best, arm_states=["P1", "P2"])
     free = [n for n, s in zip(par.names, par.std) if s > 0]
     assert free and all(n.split(".")[0] in ("P1", "P2") for n in free)
-    assert all(tool.ARM_PARAMETER.match(n) for n in free)
+    assert all(ARM_PARAMETER.match(n) for n in free)
     assert "P1.TRIL.KL" in free and "P1.VAS.KL" not in free and "P3.TRIL.KL" not in free
     both = tool.state_search_init(sc, best, states=["P3"], arm_states=["P1", "P2"])
     free_both = {n for n, s in zip(both.names, both.std) if s > 0}

@@ -18,36 +18,14 @@ armrests).
 from __future__ import annotations
 
 import argparse
-import re
 
 from stsbio.control import ParameterSet
-from stsbio.control.pathways import UPPER_LIMB_GROUPS
+from stsbio.control.search_space import ARM_PARAMETER, quiet_arms
 from stsbio.scenario import load_scenario
 from stsbio.scenario.setup import build
 
-#: the arm muscles of MCFB1: the upper-limb groups of thesis Table 1
-ARM_MUSCLES = UPPER_LIMB_GROUPS
-ARM_PARAMETER = re.compile(rf"^P\d+\.({'|'.join(ARM_MUSCLES)})[.-]")
-
-
-#: the arm parameters a quiet start sets: the arm muscles' feedback from other sources
-#: (antagonists ``P1.TRIL-BICL.KL``, the trunk ``P1.TRIL-pelvis_tilt.KP``) off and their
-#: pre-activations low; their own reflexes (``P1.TRIL.KL``) are kept
-ARM_GAIN = re.compile(rf"^P\d+\.({'|'.join(ARM_MUSCLES)})-.*\.(KL|KV|KF|KP)$")
-ARM_C0 = re.compile(rf"^P\d+\.({'|'.join(ARM_MUSCLES)})\.C0$")
-QUIET_C0 = 0.02
-
-
-def quiet_arms(best: ParameterSet) -> ParameterSet:
-    """``best`` with the arm muscles' antagonist and trunk feedback gains 0 and their
-    pre-activations QUIET_C0 (value and mean): AP's start, whose inherited arm reflexes
-    pulled its hands off the armrests."""
-    out = best.copy()
-    for i, name in enumerate(out.names):
-        v = 0.0 if ARM_GAIN.match(name) else QUIET_C0 if ARM_C0.match(name) else None
-        if v is not None:
-            out.value[i] = out.mean[i] = v
-    return out
+#: the arm-muscle parameters and the quiet start are stsbio.control.search_space's: a
+#: scenario's ``[search] arm_std`` and ``quiet_arms`` do what this tool writes out
 
 
 def arm_search_init(scenario, best: ParameterSet, arm_std: float) -> ParameterSet:

@@ -21,43 +21,29 @@ import argparse
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from make_arm_search_init import ARM_PARAMETER  # noqa: E402
-
 from stsbio.control import ParameterSet
+from stsbio.control.search_space import SearchSpaceError, restrict
 from stsbio.scenario import load_scenario
 from stsbio.scenario.setup import build
 
 
 def state_search_init(scenario, best: ParameterSet, states=(), std_factor: float = 1.0,
                       stds: dict | None = None, arm_states=()) -> ParameterSet:
+    """What a scenario's ``[search] states/arm_states/std`` does (stsbio.control.search_space),
+    written out as a start file."""
     # the template alone: the stage's own init is the file this writes
     template = build(scenario.with_changes(controller={"init": None})).template
-    known = tuple(scenario["controller"]["states"])
     states = (states,) if isinstance(states, str) else tuple(states)
     arm_states = (arm_states,) if isinstance(arm_states, str) else tuple(arm_states)
     if not states and not arm_states:
         raise SystemExit("name a state to search (--state or --arm-state)")
-    for state in states + arm_states:
-        if state not in known:
-            raise SystemExit(f"{scenario.name}: no controller state {state!r} "
-                             f"(states: {', '.join(known)})")
     template.apply_init(best, use_std=False, use_best_as_mean=True)
-    whole = tuple(f"{s}." for s in states)
-    arms_of = tuple(f"{s}." for s in arm_states)
-
-    def searched(name: str) -> bool:
-        if name.endswith(".duration"):
-            return False
-        return name.startswith(whole) or (name.startswith(arms_of)
-                                          and bool(ARM_PARAMETER.match(name)))
-    for i, name in enumerate(template.names):
-        template.std[i] = template.std[i] * std_factor if searched(name) else 0.0
-    for name, std in (stds or {}).items():
-        if name not in template.names or not searched(name):
-            raise SystemExit(f"--std {name}: not a searched parameter")
-        template.std[template.names.index(name)] = std
-    return template
+    template.std[:] = template.std * std_factor
+    try:
+        return restrict(template, states, arm_states, stds,
+                        known_states=tuple(scenario["controller"]["states"]))
+    except SearchSpaceError as err:
+        raise SystemExit(f"{scenario.name}: {err}") from None
 
 
 def name_value(text: str) -> tuple[str, float]:

@@ -23,21 +23,19 @@ import argparse
 import re
 
 from stsbio.control import ParameterSet
+from stsbio.control.search_space import SearchSpaceError
+from stsbio.control.search_space import scale as scale_parameters
 
 
 def scale(par: ParameterSet, specs: list[tuple[str, float]]) -> tuple[ParameterSet, int]:
-    out = par.copy()
-    changed = set()
-    for pattern, factor in specs:
-        rx = re.compile(pattern)
-        hits = [i for i, n in enumerate(out.names) if rx.search(n)]
-        if not hits:
-            raise SystemExit(f"{pattern!r} matches no parameter")
-        for i in hits:
-            out.value[i] *= factor
-            out.mean[i] *= factor
-        changed.update(hits)
-    return out, len(changed)
+    """(``par`` scaled as a scenario's ``[search] scale`` does, how many parameters changed)."""
+    out = par
+    for pattern, factor in specs:       # one at a time: a pattern may repeat
+        try:
+            out = scale_parameters(out, {pattern: factor})
+        except SearchSpaceError as err:
+            raise SystemExit(str(err)) from None
+    return out, sum(1 for n in par.names if any(re.search(p, n) for p, _ in specs))
 
 
 def spec(text: str) -> tuple[str, float]:

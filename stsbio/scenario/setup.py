@@ -95,16 +95,25 @@ def controller_layout(scenario: Scenario, model):
 
 def _template(scenario: Scenario, layout):
     from ..control import ParameterSet, ReflexController
+    from ..control.search_space import SearchSpace, SearchSpaceError
     t = ReflexController.parameter_template(layout)
     c = scenario["controller"]
+    where = scenario.source or "<scenario>"
+    search = SearchSpace.from_section(scenario["search"])
     init = scenario.path(c["init"])
-    if init is not None:
-        if not init.exists():
-            raise ScenarioError(f"{scenario.source or '<scenario>'}: [controller] init: "
-                                f"{init}: no such file")
-        t.apply_init(ParameterSet.read_par(init), use_std=c["use_init_std"],
-                     std_factor=c["init_std_factor"], std_offset=c["init_std_offset"],
-                     use_best_as_mean=c["init_use_best"])
+    try:
+        if init is not None:
+            if not init.exists():
+                raise ScenarioError(f"{where}: [controller] init: {init}: no such file")
+            t.apply_init(search.start(ParameterSet.read_par(init)), use_std=c["use_init_std"],
+                         std_factor=c["init_std_factor"], std_offset=c["init_std_offset"],
+                         use_best_as_mean=c["init_use_best"])
+        elif search.changes_start:
+            raise SearchSpaceError("scale and quiet_arms change the start: give "
+                                   "[controller] init")
+        search.apply(t, known_states=tuple(c["states"]))
+    except SearchSpaceError as err:
+        raise ScenarioError(f"{where}: [search] {err}") from None
     return t
 
 

@@ -32,6 +32,8 @@ A scenario is a TOML file (or the same structure as a dict, for scripted batches
     init_std_factor = 1.0
     states = ["P1", "P2"]            # controller states in sequence (one duration each
                                      # but the last is optimized)
+    [search]                         # optional: which parameters are searched, and the
+    states = ["P3"]                  # start's hand changes (stsbio.control.search_space)
     [[measures]]
     type = "PelvisHeight"
     weight = 10
@@ -72,16 +74,21 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
                    "motor_dofs": None, "init": None, "use_init_std": True, "init_use_best": True,
                    "init_std_factor": 1.0, "init_std_offset": 0.0, "control_step": 0.001,
                    "priors": {}, "states": ["P1", "P2"]},
+    "search": {"states": [], "arm_states": [], "std": {}, "arm_std": None, "scale": {},
+               "quiet_arms": False},
     "optimizer": {"popsize": 10, "sigma": 1.0, "seed": 1, "max_generations": 1000,
                   "min_progress": 1e-4, "min_progress_window": 500, "max_errors": None,
                   "evaluator": "process", "workers": None},
 }
+#: sections a file leaves out when they hold only the defaults
+OPTIONAL_SECTIONS = ("search",)
 _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": float,
           "joint_load_every": int, "record_every": int, "symmetric": bool,
           "use_init_std": bool, "init_use_best": bool, "init_std_factor": float, "init_std_offset": float,
           "control_step": float, "popsize": int, "sigma": float, "seed": int,
           "max_generations": int, "min_progress": float, "min_progress_window": int,
-          "posture": str, "lean_deg": float, "states": list}
+          "posture": str, "lean_deg": float, "states": list, "arm_states": list,
+          "arm_std": float, "quiet_arms": bool}
 
 
 @dataclass
@@ -127,6 +134,8 @@ class Scenario:
         """The scenario as TOML text (what a results folder stores)."""
         lines = [f"name = {_toml_value(self.name)}"]
         for sec, values in self.sections.items():
+            if sec in OPTIONAL_SECTIONS and values == DEFAULTS[sec]:
+                continue
             lines += ["", f"[{sec}]"]
             for k, v in values.items():
                 if v is None:
@@ -162,6 +171,30 @@ def _toml_value(v) -> str:
     return f'"{s}"'
 
 
+def _check_search(sec: dict, states: list, where: str) -> None:
+    import re
+    for key in ("states", "arm_states"):
+        bad = [x for x in sec[key] if x not in states]
+        if bad:
+            raise ScenarioError(f"{where}: [search] {key}: {bad} not among [controller] "
+                                f"states {states}")
+    for key in ("std", "scale"):
+        table = sec[key]
+        if not isinstance(table, dict) or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) for v in table.values()):
+            raise ScenarioError(f"{where}: [search] {key} = {table!r}: expected a table of "
+                                f"{'parameter = std' if key == 'std' else 'regex = factor'}")
+        sec[key] = {k: float(v) for k, v in table.items()}
+    for pattern in sec["scale"]:
+        try:
+            re.compile(pattern)
+        except re.error as err:
+            raise ScenarioError(f"{where}: [search] scale {pattern!r}: not a regular "
+                                f"expression: {err}") from None
+    if sec["arm_std"] is not None and not sec["arm_std"] > 0:
+        raise ScenarioError(f"{where}: [search] arm_std must be > 0, got {sec['arm_std']}")
+
+
 def load_scenario(path: Union[str, Path]) -> Scenario:
     """Read and check a scenario TOML file."""
     from ..toml_file import read_toml
@@ -191,7 +224,9 @@ def from_dict(raw: Mapping, where: str = "<scenario>", base_dir: Optional[Path] 
             want = _TYPES.get(k)
             if want is float and isinstance(v, int) and not isinstance(v, bool):
                 v = float(v)
-            if want is not None and not isinstance(v, want) or \
+            if v is None and defaults[k] is None:
+                pass
+            elif want is not None and not isinstance(v, want) or \
                     (want is int and isinstance(v, bool)):
                 raise ScenarioError(f"{where}: [{sec}] {k} = {v!r}: expected "
                                     f"{want.__name__}")
@@ -225,6 +260,7 @@ def from_dict(raw: Mapping, where: str = "<scenario>", base_dir: Optional[Path] 
             len(set(states)) != len(states):
         raise ScenarioError(f"{where}: [controller] states = {states!r}: expected a list of "
                             "distinct names")
+    _check_search(sections["search"], states, where)
     heights = sections["chair"]["seat_heights"]
     if heights is not None:
         if not isinstance(heights, list) or not heights or not all(

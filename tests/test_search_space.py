@@ -1,0 +1,101 @@
+"""A scenario's [search] section: the hand-made warm starts of the 3-D study, declared.
+
+Oracles: the start files the tools wrote in earlier sessions (init/*.par, committed) must be
+what a scenario that declares the same search builds, with no file written in between.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from stsbio.control import ParameterSet
+from stsbio.control.search_space import SearchSpaceError, restrict, scale
+from stsbio.scenario import ScenarioError, load_scenario
+from stsbio.scenario.setup import build
+
+STUDY = Path(__file__).resolve().parents[1] / "studies" / "sts3d"
+
+
+def _template(stage: str, **search):
+    sc = load_scenario(STUDY / "stages" / f"{stage}.toml")
+    return sc, build(sc.with_changes(**search)).template
+
+
+def test_declared_state_search_is_the_tools_start_file():
+    # AP_unloaded_stand's start: tools/make_state_search_init.py --state P3 with the trunk
+    # motors' targets at std 0.05, from run 4's best (session 10)
+    sc, written = _template("AP_unloaded_stand")
+    trunk = {"P3.lumbar_extension.P0": 0.05, "P3.thorax_extension.P0": 0.05}
+    _, declared = _template("AP_unloaded_stand", controller={
+        "init": str(STUDY / "init" / "AP_unloaded_run4_best.par"), "use_init_std": False},
+        search={"states": ["P3"], "std": trunk})
+    assert declared.names == written.names
+    np.testing.assert_allclose(declared.value, written.value, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(declared.std, written.std, rtol=1e-12, atol=0)
+    free = [n for n, s in zip(declared.names, declared.std) if s > 0]
+    assert free and all(n.startswith("P3.") and not n.endswith(".duration") for n in free)
+    assert declared.std[declared.names.index("P3.lumbar_extension.P0")] == 0.05
+
+
+def test_declared_quiet_arms_and_arm_std_are_the_tools_start_file():
+    # AP_normal's quiet-arms start: tools/make_arm_search_init.py --quiet-arms from TP_normal
+    _, written = _template("AP_normal_arms", controller={
+        "init": str(STUDY / "init" / "AP_normal_quiet_arms.par")})
+    _, declared = _template("AP_normal_arms", controller={
+        "init": str(STUDY / "results" / "TP_normal" / "best.par"), "use_init_std": False},
+        search={"quiet_arms": True, "arm_std": 0.1})
+    np.testing.assert_allclose(declared.value, written.value, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(declared.std, written.std, rtol=1e-12, atol=0)
+    assert declared.value[declared.names.index("P1.TRIL.C0")] == 0.02
+
+
+def test_declared_scale_is_the_hand_scaled_start():
+    # TP_unloaded run 3's start: run 1's best with the rise state's VAS reflexes halved
+    # (tools/scale_par.py, session 7)
+    pattern = r"^P2\.VAS\.(C0|KL|KV|KF)$"
+    sc = load_scenario(STUDY / "TP_unloaded.toml").with_changes(controller={
+        "init": str(STUDY / "init" / "TP_unloaded_run1_best.par")}, search={
+        "scale": {pattern: 0.5}})
+    declared = build(sc).template
+    hand = ParameterSet.read_par(STUDY / "init" / "TP_unloaded_vas_half.par")
+    for n in ("P2.VAS.C0", "P2.VAS.KL", "P2.VAS.KV", "P2.VAS.KF", "P2.GMAX.KL", "P1.VAS.KL"):
+        assert declared[n] == pytest.approx(hand[n], rel=1e-12), n
+    src = ParameterSet.read_par(STUDY / "init" / "TP_unloaded_run1_best.par")
+    assert declared["P2.VAS.KL"] == pytest.approx(0.5 * src["P2.VAS.KL"], rel=1e-12)
+    assert declared["P2.GMAX.KL"] == pytest.approx(src["P2.GMAX.KL"], rel=1e-12)
+
+
+def test_bad_search_settings_name_the_file_and_the_key():
+    base = load_scenario(STUDY / "stages" / "AP_unloaded_stand.toml")
+    where = str(base.source)
+    with pytest.raises(ScenarioError, match=r"\[search\] states: \['P4'\]"):
+        base.with_changes(search={"states": ["P4"]})
+    with pytest.raises(ScenarioError, match="not a regular expression"):
+        base.with_changes(search={"scale": {"P2.(VAS": 0.5}})
+    with pytest.raises(ScenarioError, match=r"expected a table of regex = factor"):
+        base.with_changes(search={"scale": {"P2": "half"}})
+    for bad, msg in (({"scale": {"^P9\\.": 0.5}}, "matches no parameter"),
+                     ({"states": ["P3"], "std": {"P2.VAS.KL": 0.1}}, "not a searched")):
+        with pytest.raises(ScenarioError, match=msg) as err:
+            build(base.with_changes(search=bad))
+        assert where in str(err.value) and "[search]" in str(err.value)
+
+
+def test_a_default_search_section_is_left_out_of_the_file():
+    sc = load_scenario(STUDY / "stages" / "AP_unloaded_stand.toml")
+    assert "[search]" not in sc.to_toml()
+    assert "[search]\nstates = [\"P3\"]" in sc.with_changes(search={"states": ["P3"]}).to_toml()
+
+
+def test_scale_and_restrict_on_a_small_set():
+    p = ParameterSet(["P1.duration", "P1.VAS.KL", "P2.VAS.KL", "P2.TRIL.C0"],
+                     mean=[0.5, 1.0, 2.0, 0.3], std=[0.1, 0.1, 0.1, 0.1],
+                     min=[-np.inf] * 4, max=[np.inf] * 4)
+    s = scale(p, {r"\.VAS\.": 0.5, r"^P2\.": 2.0})
+    assert list(s.value) == [0.5, 0.5, 2.0, 0.6] and list(p.value) == [0.5, 1.0, 2.0, 0.3]
+    r = restrict(p.copy(), states=("P1",), arm_states=("P2",), arm_std=0.3)
+    assert list(r.std) == [0.0, 0.1, 0.0, 0.3]             # P1's duration held
+    with pytest.raises(SearchSpaceError, match="no controller state"):
+        restrict(p.copy(), states=("P3",), known_states=("P1", "P2"))
