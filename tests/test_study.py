@@ -261,3 +261,44 @@ def test_table3_push_off_is_where_each_strategy_pushes():
     assert (ap.peak_push_off_bw, ap.peak_push_off_r_bw, ap.peak_push_off_l_bw) == (0.35, 0.18, 0.17)
     assert (tp.peak_push_off_bw, tp.peak_push_off_r_bw, tp.peak_push_off_l_bw) == (0.5, 0.3, 0.2)
     assert math.isnan(ac.peak_push_off_bw) and math.isnan(ac.peak_push_off_r_bw)
+
+
+def test_optimize_runs_final_after_the_chain_and_in_dependency_order(tmp_path):
+    """A condition's ``final`` scenario goes into its solution folder from the last stage's
+    best; a condition whose runs start from another's solution runs after it, whatever the
+    file's order; ``fresh_copy`` optimizes a copy without the results."""
+    from stsbio.scenario import load_scenario
+    from stsbio.study.batch import fresh_copy, optimize_study
+    study_file = _tiny_study(tmp_path, ("normal", "low"))
+    (tmp_path / "stages").mkdir()
+    base = load_scenario(tmp_path / "AC_low.toml")
+    (tmp_path / "stages" / "AC_low_last.toml").write_text(
+        base.with_changes(name="AC_low_last", search={"states": ["P2"]}, controller={
+            "init": "../results/AC_normal/best.par"}).to_toml())
+    text = study_file.read_text().replace(
+        'solution = "results/AC_low"', 'solution = "results/AC_low"\n'
+        'final = "stages/AC_low_last.toml"')
+    # a TP_normal listed first that starts from AC_normal's solution must run after it
+    (tmp_path / "TP_normal.toml").write_text(base.with_changes(
+        name="TP_normal", chair={"seat": "normal"}, pose={"seat": "normal"}).to_toml())
+    head, rest = text.split("[[conditions]]", 1)
+    study_file.write_text(head + '[[conditions]]\nstrategy = "TP"\ncondition = "normal"\n'
+                          'scenario = "TP_normal.toml"\nsolution = "results/TP_normal"\n'
+                          '[[conditions]]' + rest)
+    study = load_study(study_file)
+    assert [c.key for c in study.conditions] == ["TP_normal", "AC_normal", "AC_low"]
+    assert [c.key for c in study.ordered_for_optimization()] == [
+        "AC_normal", "TP_normal", "AC_low"]
+    copy = fresh_copy(study, tmp_path / "copy")
+    assert not (tmp_path / "copy" / "results").exists()
+    assert copy.root == (tmp_path / "copy").resolve() and copy.name == "tiny"
+    walls = optimize_study(copy, evaluator="serial", progress=False, log=None)
+    assert list(walls) == ["AC_normal", "TP_normal", "AC_low"]
+    ran = load_scenario(tmp_path / "copy" / "results" / "AC_low" / "scenario.toml")
+    assert ran.name == "AC_low_last" and ran["search"]["states"] == ["P2"]
+    assert not (tmp_path / "results").exists()            # the original is left alone
+    assert fresh_copy(study, tmp_path / "copy").root == copy.root   # reused: resumes
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "x.txt").write_text("x")
+    with pytest.raises(ValueError, match="not empty"):
+        fresh_copy(study, tmp_path / "other")

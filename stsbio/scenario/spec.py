@@ -153,7 +153,7 @@ class Scenario:
 
 
 def _key(k: str) -> str:
-    return k if k.replace("_", "").replace("-", "").isalnum() else f'"{k}"'
+    return k if k.replace("_", "").replace("-", "").isalnum() else _toml_value(k)
 
 
 def _toml_value(v) -> str:

@@ -1,10 +1,12 @@
 """``stsbio study --optimize``: regenerate a study's solutions from scratch, as a batch.
 
 Normal-seat conditions run first; the low-seat and knee-unloading ones warm-start from
-``results/<S>_normal/best.par`` (their scenario's ``init``).  A condition's ``stages`` (the
-low seat lowered in steps) run before it, each into ``results/<stage name>`` with its own
-``[optimizer]`` settings, and the condition starts from the last one's best.  Each folder
-gets ``command.txt`` (the command, appended per session) and ``wall_time`` (seconds, summed
+``results/<S>_normal/best.par`` (their scenario's ``init``), and a condition runs after every
+one whose solution its runs start from.  A condition's ``stages`` (the low seat lowered in
+steps; the chain of runs that made a shipped solution, tools/make_sts3d_chains.py) run
+before it, each into ``results/<stage name>`` with its own ``[optimizer]`` settings, and the
+condition's ``final`` scenario (default: its ``scenario``) starts from the last one's best.
+Each folder gets ``command.txt`` (the command, appended per session) and ``wall_time`` (seconds, summed
 over sessions); rerunning the same command resumes from the checkpoints, and a finished
 condition or stage is skipped.
 """
@@ -22,7 +24,7 @@ from typing import Callable, Optional
 from ..atomic import atomic_write_text
 from .definition import StudyError
 
-__all__ = ["optimize_study"]
+__all__ = ["optimize_study", "fresh_copy"]
 
 
 def _finished(folder: Path, runs: int) -> bool:
@@ -86,7 +88,7 @@ def optimize_study(study, *, runs: int = 1, scheduler: Optional[str] = None,
         if _finished(folder, runs):
             say(f"{c.key}: finished earlier, skipped ({folder})")
             continue
-        sc = load_scenario(c.scenario)
+        sc = load_scenario(c.optimized_scenario)
         last = None
         for path in c.stages:
             st = load_scenario(path)
@@ -100,11 +102,32 @@ def optimize_study(study, *, runs: int = 1, scheduler: Optional[str] = None,
             walls[st.name] = run(st, sfolder)
         if last is not None:
             sc = sc.with_changes(controller={"init": str(last / "best.par")})
-        _need_init(sc, c.scenario, c)
+        _need_init(sc, c.optimized_scenario, c)
         say(f"{c.key}: optimizing into {folder}")
         walls[c.key] = run(sc, folder)
         say(f"{c.key}: {walls[c.key]:.0f} s this session, {_wall(folder):.0f} s in all")
     return walls
+
+
+def fresh_copy(study, into) -> object:
+    """The study's definition copied to ``into`` without its ``results/`` (scenarios,
+    stages, start files), loaded: ``stsbio study --optimize --into DIR`` regenerates the
+    solutions there from scratch and leaves the shipped ones alone.  A folder that already
+    holds a copy of this study is reused (its runs resume)."""
+    import shutil
+    from .definition import load_study
+    into = Path(into)
+    target = into / study.source.name
+    if target.is_file():
+        copy = load_study(target)
+        if copy.name != study.name:
+            raise StudyError(f"{into}: holds the study {copy.name!r}, not {study.name!r}")
+        return copy
+    if into.exists() and any(into.iterdir()):
+        raise StudyError(f"{into}: not empty and not a copy of the study {study.name!r}")
+    shutil.copytree(study.root, into, dirs_exist_ok=True,
+                    ignore=lambda d, names: ["results"] if Path(d) == study.root else [])
+    return load_study(target)
 
 
 def _promote_best(folder: Path, runs: int) -> None:

@@ -13,6 +13,11 @@ A study file::
     scenario = "AC_normal.toml"        # relative to the study folder
     solution = "results/AC_normal"     # the optimization's results folder
     thesis = "AC_normal"               # optional: the thesis row it is compared with
+    stages = ["stages/a.toml"]         # optional (--optimize): scenarios optimized first, in
+                                       # order, each into results/<its name>
+    final = "stages/b.toml"            # optional (--optimize): the scenario optimized into
+                                       # `solution` (default: `scenario`), from the last
+                                       # stage's best
 
 Paths are relative to the study file's folder.  Shipped studies are found in a checkout
 (``<repo>/studies``) and in an installed package (``stsbio/studies``).
@@ -30,7 +35,8 @@ __all__ = ["StudyError", "StudyCondition", "Study", "load_study", "resolve_study
 
 STRATEGIES = ("AC", "AS", "AP", "TP")
 CONDITIONS = ("normal", "low", "unloaded")
-_CONDITION_KEYS = {"strategy", "condition", "scenario", "solution", "thesis", "stages"}
+_CONDITION_KEYS = {"strategy", "condition", "scenario", "solution", "thesis", "stages",
+                   "final"}
 _REPORT_KEYS = {"thesis", "differences"}
 
 
@@ -49,6 +55,13 @@ class StudyCondition:
     #: ``results/<its name>``, warm-started as its own ``init`` says; the condition then
     #: starts from the last one's best (the low seat lowered in steps)
     stages: tuple = ()
+    #: the scenario optimized into ``solution`` (``--optimize``), None: ``scenario``; a chain
+    #: of runs whose last one's scenario is not the condition's (a hand change before it)
+    final: Optional[Path] = None
+
+    @property
+    def optimized_scenario(self) -> Path:
+        return self.final or self.scenario
 
     @property
     def key(self) -> str:
@@ -81,10 +94,40 @@ class Study:
         return None
 
     def ordered_for_optimization(self) -> list:
-        """Normal-seat conditions first (the others warm-start from them)."""
-        return sorted(self.conditions, key=lambda c: (c.condition != "normal",
-                                                      CONDITIONS.index(c.condition)
-                                                      if c.condition in CONDITIONS else 9))
+        """Normal-seat conditions first (the others warm-start from them), and each after
+        every condition whose solution folder one of its runs starts from (AP_normal's
+        chain from TP_normal's solution)."""
+        pending = sorted(self.conditions, key=lambda c: (c.condition != "normal",
+                                                         CONDITIONS.index(c.condition)
+                                                         if c.condition in CONDITIONS else 9))
+        folders = {c.key: c.solution.resolve() for c in pending}
+        needs = {c.key: {k for k, f in folders.items() if k != c.key and any(
+            f == i or f in i.parents for i in _starts(c))} for c in pending}
+        order, done = [], set()
+        while pending:
+            ready = next((c for c in pending if needs[c.key] <= done), None)
+            if ready is None:
+                raise StudyError(f"{self.source}: these conditions start from each other's "
+                                 f"solutions: {', '.join(c.key for c in pending)}")
+            pending.remove(ready)
+            order.append(ready)
+            done.add(ready.key)
+        return order
+
+
+def _starts(c: StudyCondition) -> set:
+    """The start files (``[controller] init``) of a condition's optimized scenarios."""
+    from ..scenario import ScenarioError, load_scenario
+    out = set()
+    for path in (*c.stages, c.optimized_scenario):
+        try:
+            sc = load_scenario(path)
+        except ScenarioError:
+            continue                    # reported when it is optimized
+        init = sc.path(sc["controller"]["init"])
+        if init is not None:
+            out.add(init.resolve())
+    return out
 
 
 def shipped_studies_dir() -> Path:
@@ -157,6 +200,9 @@ def load_study(name_or_path: Union[str, Path]) -> Study:
         missing = [x for x in stages if not (root / x).is_file()]
         if missing:
             raise StudyError(f"{where}: stages: no such scenario file(s) {missing}")
+        final = c.get("final")
+        if final is not None and (not isinstance(final, str) or not (root / final).is_file()):
+            raise StudyError(f"{where}: final = {final!r}: no such scenario file")
         key = (c["strategy"], c["condition"])
         if key in seen:
             raise StudyError(f"{where}: {key[0]}_{key[1]} is listed twice")
@@ -164,7 +210,7 @@ def load_study(name_or_path: Union[str, Path]) -> Study:
         conditions.append(StudyCondition(
             c["strategy"], c["condition"], root / c["scenario"], root / c["solution"],
             c.get("thesis", f"{c['strategy']}_{c['condition']}") or None,
-            tuple(root / x for x in stages)))
+            tuple(root / x for x in stages), root / final if final else None))
     return Study(str(raw.get("name", root.name)), str(raw.get("title", root.name)), root,
                  conditions, bool(report.get("thesis", True)),
                  str(report.get("differences", "")), path)

@@ -1,0 +1,113 @@
+"""Write the run chains that made the 3-D study's shipped solutions as stage scenarios.
+
+    python tools/make_sts3d_chains.py
+
+Each shipped solution came from a chain of runs, each warm-started from the one before's
+best, some after a change made by hand (VAS gains scaled, only one controller state
+searched, the arms quieted; curriculum/runs/README.md).  The runs' scenarios as they ran
+are kept (curriculum/runs/<run>/scenario.toml, results/<solution>/scenario.toml), each
+naming the start file it read (init/*.par).  This writes each chain as stage scenarios,
+studies/sts3d/stages/chains/<solution>_<k>.toml: the run's scenario, started from the
+chain step before's ``results/<step>/best.par`` (the first from its root), with the hand
+change declared in ``[search]`` (stsbio.control.search_space) and ``max_generations`` the
+generations it ran.  study.toml lists them as each condition's ``stages`` and ``final``, so
+``stsbio study --optimize`` reruns the chains rather than only the condition scenarios.
+tests/test_sts3d_chains.py checks that every step, started from the best the historical run
+before it found (``committed``), starts exactly where that run started.
+
+Not bit-identical reruns: some runs were resumed with a changed scenario (a measure added
+mid-run) or stopped by hand, and the roots (TP_normal's and AS_normal's starts) came from
+the AC and AS curricula (curriculum/runs/README.md), which are not declared here.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from stsbio.scenario import load_scenario
+
+STUDY = Path(__file__).resolve().parent.parent / "studies" / "sts3d"
+OUT = STUDY / "stages" / "chains"
+TRUNK = {"P3.lumbar_extension.P0": 0.05, "P3.thorax_extension.P0": 0.05}
+
+
+def _vas(f: float) -> dict:
+    return {r"^P2\.VAS\.(C0|KL|KV|KF)$": f}
+
+
+@dataclass(frozen=True)
+class Step:
+    run: str                  # the run's scenario as it ran: curriculum/runs/<run> or results/<run>
+    generations: int          # how many it ran (status.json)
+    committed: str            # its best, as committed (what the next run started from)
+    search: dict = field(default_factory=dict)   # the hand change before it ([search])
+    template_std: bool = False  # its start file had the template's stds (a tool wrote it)
+
+
+#: solution -> (root start, the steps in order; the last is the solution's own run)
+CHAINS = {
+    "TP_normal": ("init/AS_normal_stage2_best.par", (
+        Step("results/TP_normal", 100, "results/TP_normal/best.par"),)),
+    "AS_normal": ("init/AS_normal_stage6_best.par", (
+        Step("results/AS_normal", 76, "results/AS_normal/best.par", {"arm_std": 0.1}, True),)),
+    "AP_normal": ("results/TP_normal/best.par", (
+        Step("curriculum/runs/AP_normal_quiet_run1", 65, "init/AP_normal_quiet_run1_best.par",
+             {"quiet_arms": True, "arm_std": 0.1}, True),
+        Step("results/AP_normal", 63, "results/AP_normal/best.par"))),
+    "TP_unloaded": ("results/TP_normal/best.par", (
+        Step("curriculum/runs/TP_unloaded_run1", 75, "init/TP_unloaded_run1_best.par"),
+        Step("curriculum/runs/TP_unloaded_run3", 70, "init/TP_unloaded_run3_best.par",
+             {"scale": _vas(0.5)}),
+        Step("results/TP_unloaded", 76, "results/TP_unloaded/best.par"))),
+    "AS_unloaded": ("results/AS_normal/best.par", (
+        Step("curriculum/runs/AS_unloaded_run1", 198, "init/AS_unloaded_run1_best.par"),
+        Step("curriculum/runs/AS_unloaded_run2", 44, "init/AS_unloaded_run2_best.par",
+             {"scale": _vas(0.5)}),
+        Step("results/AS_unloaded", 41, "results/AS_unloaded/best.par"))),
+    "AP_unloaded": ("results/AP_normal/best.par", (
+        Step("curriculum/runs/AP_unloaded_run1", 28, "init/AP_unloaded_run1_best.par"),
+        Step("curriculum/runs/AP_unloaded_run2", 113, "init/AP_unloaded_run2_best.par",
+             {"scale": _vas(0.65)}),
+        Step("curriculum/runs/AP_unloaded_run3", 101, "init/AP_unloaded_run3_best.par",
+             {"scale": _vas(0.6)}),
+        Step("curriculum/runs/AP_unloaded_run4", 229, "init/AP_unloaded_run4_best.par"),
+        Step("curriculum/runs/AP_unloaded_stand_run1", 17, "init/AP_unloaded_stand_best.par",
+             {"states": ["P3"], "std": TRUNK}, True),
+        Step("results/AP_unloaded", 26, "results/AP_unloaded/best.par",
+             {"scale": {r"^P2\.RF[.-]": 0.5}, "states": ["P2"]}, True))),
+}
+
+
+def step_name(solution: str, k: int, steps) -> str:
+    """The chain step's scenario name (its results folder); the last is the solution's."""
+    return solution if k == len(steps) else f"{solution}_chain{k}"
+
+
+def chain_scenarios(solution: str) -> list:
+    """The chain's steps as scenarios (in stages/chains/, not yet written)."""
+    root, steps = CHAINS[solution]
+    out, start = [], f"../../{root}"
+    for k, st in enumerate(steps, start=1):
+        ran = load_scenario(STUDY / st.run / "scenario.toml")
+        name = step_name(solution, k, steps)
+        sc = ran.with_changes(name=name, controller={
+            "init": start, **({"use_init_std": False} if st.template_std else {})},
+            search=st.search, optimizer={"max_generations": st.generations})
+        out.append(sc)
+        start = f"../../results/{name}/best.par"
+    return out
+
+
+def main() -> None:
+    OUT.mkdir(parents=True, exist_ok=True)
+    head = ("# {}: written by tools/make_sts3d_chains.py from {} (the run as it ran); "
+            "edit that tool, not this file.\n")
+    for solution, (_, steps) in CHAINS.items():
+        for st, sc in zip(steps, chain_scenarios(solution)):
+            path = OUT / f"{sc.name}.toml"
+            path.write_text(head.format(sc.name, st.run) + sc.to_toml())
+            print(path)
+
+
+if __name__ == "__main__":
+    main()
