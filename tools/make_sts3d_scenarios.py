@@ -284,20 +284,28 @@ STATE_STAGES["AS_low_490"] = {"stand": {"trunk_upright": 3.0}}
 #: start); "risebalance" searches the rise state with it (22: the same); "balance3" is
 #: "balance" in the study's 3 s (best at generation 16 of 28: stands to 3 s on both seats
 #: but falls at 3.21 s).  "capture" charges Hof's extrapolated mass centre (position plus
-#: velocity / omega0) outside the feet from 2 s, which sees a fall in progress by 3 s.
-#: step -> stage name -> (the states searched, duration s, measures added)
+#: velocity / omega0) outside the feet from 2 s, which sees a fall in progress by 3 s
+#: (from balance3's best: generation 11 of 26 halved it, 8.0 -> 3.8 cm, with a 2.5 BW GRF
+#: spike; the population then drifted off); "risecapture" searches the rise state with it
+#: (60 generations, best 130.0 at 55: stands to 3 s, falls at 3.89 s as TP_normal does at
+#: 3.88 s, but the pelvis is 0.875 m at 1.5 s, not 0.88); "riselift" weighs the lowest
+#: pelvis height 3x more.
+#: step -> stage name -> (the states searched, duration s, measures added, weights changed)
 BALANCE_LATE = {"type": "BalanceOverFeet", "name": "balance_late", "start_time": 2.0,
                 "weight": 3000.0}
 CAPTURE_LATE = dict(BALANCE_LATE, name="capture_late", extrapolated=True)
-HOLD_STAGES = {"TP_low_r4140": {"hold": (("P3",), 4.0, ()), "hold35": (("P3",), 3.5, ()),
-                                "balance": (("P3",), 3.5, (BALANCE_LATE,)),
-                                "risebalance": (("P2", "P3"), 3.5, (BALANCE_LATE,)),
-                                "balance3": (("P3",), 3.0, (BALANCE_LATE,)),
-                                "capture": (("P3",), 3.0, (CAPTURE_LATE,))}}
+HOLD_STAGES = {"TP_low_r4140": {
+    "hold": (("P3",), 4.0, (), {}), "hold35": (("P3",), 3.5, (), {}),
+    "balance": (("P3",), 3.5, (BALANCE_LATE,), {}),
+    "risebalance": (("P2", "P3"), 3.5, (BALANCE_LATE,), {}),
+    "balance3": (("P3",), 3.0, (BALANCE_LATE,), {}),
+    "capture": (("P3",), 3.0, (CAPTURE_LATE,), {}),
+    "risecapture": (("P2", "P3"), 3.0, (CAPTURE_LATE,), {}),
+    "riselift": (("P2", "P3"), 3.0, (CAPTURE_LATE,), {"stands_through": 9000.0})}}
 
 
-def hold_stage(sc, stage: str, duration: float, added=()):
-    held = state_stage(sc, stage, {"trunk_upright": 3.0})
+def hold_stage(sc, stage: str, duration: float, added=(), weights=None):
+    held = state_stage(sc, stage, dict({"trunk_upright": 3.0}, **(weights or {})))
     return held.with_changes(simulation={"duration": duration},
                              measures=list(held.measures) + [dict(m) for m in added])
 
@@ -366,8 +374,8 @@ def main() -> None:
             write(state_stage(sc, stage, weights), HERE / "stages")
         for stage, heights in ROBUST_STAGES.get(sc.name, {}).items():
             write(robust_stage(sc, stage, heights), HERE / "stages")
-        for stage, (_, duration, added) in HOLD_STAGES.get(sc.name, {}).items():
-            write(hold_stage(sc, stage, duration, added), HERE / "stages")
+        for stage, (_, duration, added, weights) in HOLD_STAGES.get(sc.name, {}).items():
+            write(hold_stage(sc, stage, duration, added, weights), HERE / "stages")
     for s in STRATEGIES:
         for c in CONDITIONS:
             sc = scenario(base, s, c)
