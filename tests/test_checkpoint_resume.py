@@ -139,3 +139,22 @@ def test_batch_resume_is_exact(tmp_path):
         _assert_same_run(ra.folder, rb.folder, ra, rb)
     with pytest.raises(FileExistsError):
         run_batch(sphere_with_measures, X0, 0.4, out_dir=tmp_path / "a", max_generations=20, **kw)
+
+
+def test_a_waiting_best_is_written_after_a_later_generation(monkeypatch, tmp_path):
+    """best.par is re-simulated at most every ``best_every`` s; a new best that came
+    sooner waits, and is written at the first generation end after that, not only at a
+    later new best or at the run's end."""
+    from stsbio.scenario import optimization as opt
+    written = []
+    monkeypatch.setattr(opt, "write_best", lambda obj, x, folder, g: written.append(g))
+    w = opt._BestWriter(objective=None, every=60.0)
+    w([0.0], 1.0, {}, 3, tmp_path)                 # first best: written at once
+    w([0.0], 0.5, {}, 4, tmp_path)                 # 1 s later: waits
+    w.tick(5)
+    assert written == [3] and str(tmp_path) in w.pending
+    w.last[str(tmp_path)] -= 61.0                  # a minute on
+    w.tick(6)
+    assert written == [3, 4] and not w.pending
+    w.tick(7)
+    assert written == [3, 4]                        # nothing new: nothing written

@@ -66,7 +66,7 @@ def run_batch(objective: Callable, x0, std=None, seeds: Sequence[int] = (1, 2, 3
               evaluator: Evaluator | str | None = None, out_dir=None, scenario_file=None,
               resume: bool = False, overwrite: bool = False, concurrent: bool = True,
               on_new_best: NewBestCallback | None = None, progress: bool = True, durable: bool = True,
-              **setting_overrides) -> BatchResult:
+              on_generation=None, **setting_overrides) -> BatchResult:
     """Optimize ``objective`` once per seed; see the module docstring.
 
     Arguments as for :func:`stsbio.optimize.run.optimize`; ``settings.seed`` is replaced
@@ -86,7 +86,8 @@ def run_batch(objective: Callable, x0, std=None, seeds: Sequence[int] = (1, 2, 3
                    settings=dataclasses.replace(base, seed=seed),
                    out_dir=root / f"seed_{seed}" if root is not None else None, scenario_file=scenario_file,
                    resume=resume, overwrite=overwrite, on_new_best=on_new_best, progress=progress,
-                   label=f"seed {seed}", progress_position=i if concurrent else None, durable=durable)
+                   label=f"seed {seed}", progress_position=i if concurrent else None, durable=durable,
+                   on_generation=on_generation)
 
     try:
         if concurrent:

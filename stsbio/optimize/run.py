@@ -82,7 +82,7 @@ class Run:
                  out_dir=None, scenario_file=None, resume: bool = False, overwrite: bool = False,
                  on_new_best: NewBestCallback | None = None, progress: bool = True,
                  label: str = "", progress_position: int | None = None, use_tqdm: bool | None = None,
-                 durable: bool = True):
+                 durable: bool = True, on_generation: Callable[[int], None] | None = None):
         self.objective = objective
         self.settings = settings or CMAESSettings()
         self.cma = CMAES(x0, std, lower, upper, self.settings)
@@ -91,6 +91,7 @@ class Run:
         if len(self.names) != n:
             raise ValueError(f"{len(self.names)} names for {n} parameters")
         self.on_new_best = on_new_best
+        self.on_generation = on_generation
         self.label = label
         self.history: list[dict] = []
         self.best: dict[str, Any] = {"x": None, "fitness": math.inf, "generation": -1, "measures": {}}
@@ -216,6 +217,11 @@ class Run:
                                  self.folder.path if self.folder else None)
             except Exception:  # noqa: BLE001 - an output hook never ends the optimization
                 log.exception("on_new_best failed at generation %d", g)
+        if self.on_generation is not None:
+            try:
+                self.on_generation(g)
+            except Exception:  # noqa: BLE001 - an output hook never ends the optimization
+                log.exception("on_generation failed at generation %d", g)
         self.stop_reason = self._stop_reason()
         if self.folder is not None:
             save_checkpoint(self.folder.path, self._checkpoint_state(), self.folder.durable)
@@ -269,6 +275,7 @@ def optimize(objective: Callable, x0, std=None, *, lower=None, upper=None, names
              settings: CMAESSettings | None = None, evaluator: Evaluator | str | None = None,
              out_dir=None, scenario_file=None, resume: bool = False, overwrite: bool = False,
              on_new_best: NewBestCallback | None = None, progress: bool = True, durable: bool = True,
+             on_generation: Callable[[int], None] | None = None,
              **setting_overrides) -> OptimizationResult:
     """Minimize ``objective`` (``x -> float | (float, dict)``) with CMA-ES.
 
@@ -280,7 +287,7 @@ def optimize(objective: Callable, x0, std=None, *, lower=None, upper=None, names
     settings = dataclasses.replace(settings or CMAESSettings(), **setting_overrides)
     run = Run(objective, x0, std, lower=lower, upper=upper, names=names, settings=settings, out_dir=out_dir,
               scenario_file=scenario_file, resume=resume, overwrite=overwrite, on_new_best=on_new_best,
-              progress=progress, durable=durable)
+              progress=progress, durable=durable, on_generation=on_generation)
     own = not isinstance(evaluator, Evaluator)
     ev = make_evaluator(evaluator)
     try:

@@ -87,6 +87,15 @@ class _BestWriter:
         if time.monotonic() - self.last.get(key, -1e9) >= self.every:
             self.flush(key)
 
+    def tick(self, generation=None):
+        """After each generation: write a best that has waited ``every`` s (a run whose last
+        new best came within ``every`` s of the one before must not keep best.par stale
+        until it ends)."""
+        now = time.monotonic()
+        for k in list(self.pending):
+            if now - self.last.get(k, -1e9) >= self.every:
+                self.flush(k)
+
     def flush(self, key=None):
         for k in ([key] if key else list(self.pending)):
             if k in self.pending:
@@ -120,7 +129,7 @@ def optimize_scenario(scenario: Scenario, out_dir: Union[str, Path, None],
     writer = _BestWriter(objective, best_every)
     common = dict(lower=t.min[free], upper=t.max[free], names=objective.free_names(),
                   settings=settings, evaluator=ev, resume=resume, overwrite=overwrite,
-                  on_new_best=writer, progress=progress)
+                  on_new_best=writer, progress=progress, on_generation=writer.tick)
     try:
         if len(seeds) == 1:
             if root is not None:
