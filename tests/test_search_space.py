@@ -97,5 +97,9 @@ def test_scale_and_restrict_on_a_small_set():
     assert list(s.value) == [0.5, 0.5, 2.0, 0.6] and list(p.value) == [0.5, 1.0, 2.0, 0.3]
     r = restrict(p.copy(), states=("P1",), arm_states=("P2",), arm_std=0.3)
     assert list(r.std) == [0.0, 0.1, 0.0, 0.3]             # P1's duration held
+    t = restrict(p.copy(), parameters=("P1.duration",))
+    assert list(t.std) == [0.1, 0.0, 0.0, 0.0]             # a named duration is searched
+    with pytest.raises(SearchSpaceError, match="no parameter 'P9.x'"):
+        restrict(p.copy(), parameters=("P9.x",))
     with pytest.raises(SearchSpaceError, match="no controller state"):
         restrict(p.copy(), states=("P3",), known_states=("P1", "P2"))

@@ -304,6 +304,19 @@ HOLD_STAGES = {"TP_low_r4140": {
     "riselift": (("P2", "P3"), 3.0, (CAPTURE_LATE,), {"stands_through": 9000.0})}}
 
 
+#: timing stages (stages/<step>_<stage>.toml): only the states' durations searched (template
+#: std 0.05 s), declared in [search] (no start file): risecapture's best rose 5 mm short of
+#: 0.88 m at 1.5 s, and riselift (P2 + P3 with the height weighed 3x) found no faster
+#: rise in 60 generations; one seat-off 10-20 ms earlier would.  step -> stage -> start
+TIMING_STAGES = {"TP_low_r4140": {"timing": "../init/TP_low_r4140_risecapture_best.par"}}
+
+
+def timing_stage(sc, stage: str, start: str):
+    held = hold_stage(sc, stage, 3.0, (CAPTURE_LATE,), {"stands_through": 9000.0})
+    return held.with_changes(controller={"init": start, "use_init_std": False}, search={
+        "parameters": [f"{s}.duration" for s in sc["controller"]["states"][:-1]]})
+
+
 def hold_stage(sc, stage: str, duration: float, added=(), weights=None):
     held = state_stage(sc, stage, dict({"trunk_upright": 3.0}, **(weights or {})))
     return held.with_changes(simulation={"duration": duration},
@@ -376,6 +389,8 @@ def main() -> None:
             write(robust_stage(sc, stage, heights), HERE / "stages")
         for stage, (_, duration, added, weights) in HOLD_STAGES.get(sc.name, {}).items():
             write(hold_stage(sc, stage, duration, added, weights), HERE / "stages")
+        for stage, start in TIMING_STAGES.get(sc.name, {}).items():
+            write(timing_stage(sc, stage, start), HERE / "stages")
     for s in STRATEGIES:
         for c in CONDITIONS:
             sc = scenario(base, s, c)

@@ -6,6 +6,7 @@ A scenario's ``[search]`` section (every key optional)::
     states = ["P3"]            # search only these controller states' parameters; every other
                                # parameter, and every state's duration, is held at the start
     arm_states = ["P1", "P2"]  # ... and the arm muscles' parameters of these states
+    parameters = ["P1.duration"]   # ... and these single parameters (durations too)
     arm_std = 0.1              # the arm muscles' parameters' search std (all states searched)
     std = { "P3.lumbar_extension.P0" = 0.05 }   # one searched parameter's std
     scale = { '^P2\\.VAS\\.(C0|KL|KV|KF)$' = 0.5 }   # start values x factor (regex search)
@@ -77,11 +78,15 @@ def quiet_arms(par: ParameterSet) -> ParameterSet:
 
 
 def restrict(template: ParameterSet, states=(), arm_states=(), stds=None,
-             arm_std: Optional[float] = None, known_states=None) -> ParameterSet:
+             arm_std: Optional[float] = None, known_states=None,
+             parameters=()) -> ParameterSet:
     """Hold (std 0) every parameter but the ``states``' (durations held too: they belong to
-    the states they end) and the ``arm_states``' arm-muscle ones, when either is given;
-    then the searched arm parameters get ``arm_std`` and single ones their ``stds``.
-    Changes ``template`` in place and returns it."""
+    the states they end), the ``arm_states``' arm-muscle ones and the named ``parameters``,
+    when any is given; then the searched arm parameters get ``arm_std`` and single ones
+    their ``stds``.  Changes ``template`` in place and returns it."""
+    unknown = [n for n in parameters if n not in template.names]
+    if unknown:
+        raise SearchSpaceError(f"parameters: no parameter {unknown[0]!r}")
     for s in tuple(states) + tuple(arm_states):
         if known_states is not None and s not in known_states:
             raise SearchSpaceError(f"no controller state {s!r} (states: "
@@ -90,11 +95,13 @@ def restrict(template: ParameterSet, states=(), arm_states=(), stds=None,
     arms_of = tuple(f"{s}." for s in arm_states)
 
     def searched(name: str) -> bool:
+        if name in parameters:
+            return True
         if name.endswith(".duration"):
             return False
         return name.startswith(whole) or (name.startswith(arms_of)
                                           and bool(ARM_PARAMETER.match(name)))
-    if states or arm_states:
+    if states or arm_states or parameters:
         for i, name in enumerate(template.names):
             if not searched(name):
                 template.std[i] = 0.0
@@ -115,6 +122,7 @@ class SearchSpace:
 
     states: tuple = ()
     arm_states: tuple = ()
+    parameters: tuple = ()
     std: Mapping[str, float] = field(default_factory=dict)
     arm_std: Optional[float] = None
     scale: Mapping[str, float] = field(default_factory=dict)
@@ -123,8 +131,9 @@ class SearchSpace:
     @classmethod
     def from_section(cls, section: Mapping) -> "SearchSpace":
         return cls(tuple(section.get("states") or ()), tuple(section.get("arm_states") or ()),
-                   dict(section.get("std") or {}), section.get("arm_std"),
-                   dict(section.get("scale") or {}), bool(section.get("quiet_arms")))
+                   tuple(section.get("parameters") or ()), dict(section.get("std") or {}),
+                   section.get("arm_std"), dict(section.get("scale") or {}),
+                   bool(section.get("quiet_arms")))
 
     @property
     def changes_start(self) -> bool:
@@ -138,4 +147,4 @@ class SearchSpace:
     def apply(self, template: ParameterSet, known_states=None) -> ParameterSet:
         """Hold and widen ``template``'s stds as the section says (in place)."""
         return restrict(template, self.states, self.arm_states, self.std, self.arm_std,
-                        known_states)
+                        known_states, self.parameters)

@@ -74,7 +74,7 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
                    "motor_dofs": None, "init": None, "use_init_std": True, "init_use_best": True,
                    "init_std_factor": 1.0, "init_std_offset": 0.0, "control_step": 0.001,
                    "priors": {}, "states": ["P1", "P2"]},
-    "search": {"states": [], "arm_states": [], "std": {}, "arm_std": None, "scale": {},
+    "search": {"states": [], "arm_states": [], "parameters": [], "std": {}, "arm_std": None, "scale": {},
                "quiet_arms": False},
     "optimizer": {"popsize": 10, "sigma": 1.0, "seed": 1, "max_generations": 1000,
                   "min_progress": 1e-4, "min_progress_window": 500, "max_errors": None,
@@ -88,6 +88,7 @@ _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": fl
           "control_step": float, "popsize": int, "sigma": float, "seed": int,
           "max_generations": int, "min_progress": float, "min_progress_window": int,
           "posture": str, "lean_deg": float, "states": list, "arm_states": list,
+          "parameters": list,
           "arm_std": float, "quiet_arms": bool}
 
 
