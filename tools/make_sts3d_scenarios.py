@@ -289,7 +289,8 @@ STATE_STAGES["AS_low_490"] = {"stand": {"trunk_upright": 3.0}}
 #: spike; the population then drifted off); "risecapture" searches the rise state with it
 #: (60 generations, best 130.0 at 55: stands to 3 s, falls at 3.89 s as TP_normal does at
 #: 3.88 s, but the pelvis is 0.875 m at 1.5 s, not 0.88); "riselift" weighs the lowest
-#: pelvis height 3x more.
+#: pelvis height 3x more (60 generations, best 229.7 at 35: 0.876 m); "leanlift" searches
+#: the seated state P1 (the lean that the rise's momentum comes from) with those weights.
 #: step -> stage name -> (the states searched, duration s, measures added, weights changed)
 BALANCE_LATE = {"type": "BalanceOverFeet", "name": "balance_late", "start_time": 2.0,
                 "weight": 3000.0}
@@ -301,13 +302,16 @@ HOLD_STAGES = {"TP_low_r4140": {
     "balance3": (("P3",), 3.0, (BALANCE_LATE,), {}),
     "capture": (("P3",), 3.0, (CAPTURE_LATE,), {}),
     "risecapture": (("P2", "P3"), 3.0, (CAPTURE_LATE,), {}),
-    "riselift": (("P2", "P3"), 3.0, (CAPTURE_LATE,), {"stands_through": 9000.0})}}
+    "riselift": (("P2", "P3"), 3.0, (CAPTURE_LATE,), {"stands_through": 9000.0}),
+    "leanlift": (("P1",), 3.0, (CAPTURE_LATE,), {"stands_through": 9000.0})}}
 
 
 #: timing stages (stages/<step>_<stage>.toml): only the states' durations searched (template
 #: std 0.05 s), declared in [search] (no start file): risecapture's best rose 5 mm short of
 #: 0.88 m at 1.5 s, and riselift (P2 + P3 with the height weighed 3x) found no faster
-#: rise in 60 generations; one seat-off 10-20 ms earlier would.  step -> stage -> start
+#: rise in 60 generations; one seat-off 10-20 ms earlier would (13 generations: the
+#: population collapsed onto the start, 230.2, every sample the same rise: the states
+#: switch on the 1 ms control step).  step -> stage -> start
 TIMING_STAGES = {"TP_low_r4140": {"timing": "../init/TP_low_r4140_risecapture_best.par"}}
 
 
