@@ -88,7 +88,7 @@ def test_extrapolated_mass_centre_adds_the_velocity_over_omega0(model):
     assert back > ahead_of_heels > 0                             # xCoM behind the heels
     moving = rec_of(model, t, q, u=u)
     assert xcom.value(moving) == pytest.approx(back - ahead_of_heels, rel=1e-9)
-    assert BalanceOverFeet().value(moving) == 0.0                # the mass centre itself: over the feet
+    assert BalanceOverFeet().value(moving) == 0.0    # the mass centre itself: over the feet
     assert make_measure({"type": "BalanceOverFeet", "extrapolated": True}).extrapolated
 
 

@@ -52,7 +52,8 @@ def _command(args) -> str:
     """The ``stsbio study`` command line that these arguments mean (for command.txt)."""
     import shlex
     parts = ["stsbio", "study", "--study", args.study, "--optimize", "--runs", str(args.runs)]
-    for flag, value in (("--into", args.into), ("--scheduler", args.scheduler), ("--workers", args.workers),
+    for flag, value in (("--into", args.into), ("--scheduler", args.scheduler),
+                        ("--workers", args.workers),
                         ("--max-generations", args.max_generations)):
         if value is not None:
             parts += [flag, str(value)]

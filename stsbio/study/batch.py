@@ -6,9 +6,9 @@ one whose solution its runs start from.  A condition's ``stages`` (the low seat 
 steps; the chain of runs that made a shipped solution, tools/make_sts3d_chains.py) run
 before it, each into ``results/<stage name>`` with its own ``[optimizer]`` settings, and the
 condition's ``final`` scenario (default: its ``scenario``) starts from the last one's best.
-Each folder gets ``command.txt`` (the command, appended per session) and ``wall_time`` (seconds, summed
-over sessions); rerunning the same command resumes from the checkpoints, and a finished
-condition or stage is skipped.
+Each folder gets ``command.txt`` (the command, appended per session) and ``wall_time``
+(seconds, summed over sessions); rerunning the same command resumes from the checkpoints,
+and a finished condition or stage is skipped.
 """
 from __future__ import annotations
 
