@@ -3,6 +3,9 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
+import numpy as np
+import pytest
+
 from stsbio.study.acceptance import study_checks
 
 
@@ -57,3 +60,34 @@ def test_curves_of_a_run_that_is_no_solution_say_so():
     assert _style("low", True)[0] == "low"
     label, style = _style("low", False)
     assert label == "low (not a solution)" and style["alpha"] < 1
+
+
+def test_longest_flight_is_the_longest_stretch_without_ground_force():
+    from types import SimpleNamespace as NS
+    from stsbio.study.acceptance import FLIGHT_MIN, _longest_flight
+    t = np.arange(0.0, 1.0, 0.001)
+    grf = np.zeros((t.size, 3))
+    grf[:, 1] = 700.0
+    grf[100:103, 1] = 0.0                    # 3 ms of chatter
+    grf[500:543, 1] = 1.0                    # a 43 ms hop (below 0.01 BW)
+    rec = NS(t=t, grf=grf, body_weight=700.0)
+    assert _longest_flight(rec) == pytest.approx(0.043)
+    grf[500:543, 1] = 700.0
+    assert _longest_flight(rec) == pytest.approx(0.003) and _longest_flight(rec) < FLIGHT_MIN
+    grf[-5:, 1] = 0.0                        # ending in the air counts to the end
+    assert _longest_flight(rec) == pytest.approx(0.005)
+
+
+def test_tp_low_candidate_hops_and_is_not_a_solution():
+    """TP_low's committed candidate (results/TP_low, session 12) passes every other check at
+    0.414 m but leaves the ground for 43 ms at the end of its rise: a hop, not a sit-to-stand."""
+    from stsbio.study import load_study
+    from stsbio.study.acceptance import solution_checks
+    from stsbio.study.analysis import analyze
+    from stsbio.study.replay import replay
+    cond = load_study("sts3d").condition("TP", "low")
+    checks = solution_checks(analyze(replay(cond)), past=False)
+    failed = [c.name for c in checks if c.passed is False]
+    assert failed == ["feet stay on the ground"]
+    fly = next(c for c in checks if c.name == "feet stay on the ground")
+    assert 40.0 <= float(fly.value.split()[1]) <= 47.0

@@ -16,8 +16,10 @@ tests/test_sts3d_chains.py checks that every step, started from the best the his
 before it found (``committed``), starts exactly where that run started.
 
 Not bit-identical reruns: some runs were resumed with a changed scenario (a measure added
-mid-run) or stopped by hand, and the roots (TP_normal's and AS_normal's starts) came from
-the AC and AS curricula (curriculum/runs/README.md), which are not declared here.
+mid-run) or stopped by hand, and the roots came from curricula that are not declared here
+(curriculum/runs/README.md): TP_normal's and AS_normal's starts from the AC and AS
+curricula, TP_low's from the seat-robust ladder (TP_normal's solution lowered to 0.414 m step by
+step, sessions 10-11).
 """
 from __future__ import annotations
 
@@ -75,6 +77,11 @@ CHAINS = {
              {"states": ["P3"], "std": TRUNK}, True),
         Step("results/AP_unloaded", 26, "results/AP_unloaded/best.par",
              {"scale": {r"^P2\.RF[.-]": 0.5}, "states": ["P2"]}, True))),
+    "TP_low": ("init/TP_low_r4140_restand_best.par", (
+        Step("curriculum/runs/TP_low_r4140_balance3_run1", 28,
+             "init/TP_low_r4140_balance3_best.par", {"states": ["P3"], "std": TRUNK}, True),
+        Step("results/TP_low", 120, "results/TP_low/best.par",
+             {"states": ["P2", "P3"], "std": TRUNK}, True))),
 }
 
 

@@ -291,10 +291,15 @@ STATE_STAGES["AS_low_490"] = {"stand": {"trunk_upright": 3.0}}
 #: 3.88 s, but the pelvis is 0.875 m at 1.5 s, not 0.88); "riselift" weighs the lowest
 #: pelvis height 3x more (60 generations, best 229.7 at 35: 0.876 m); "leanlift" searches
 #: the seated state P1 (the lean that the rise's momentum comes from) with those weights.
+#: risecapture resumed to 120 generations passed every check (best 98.5 at 118) but hops:
+#: its feet leave the ground for 43 ms at the end of the rise; "noflight" adds a floor on
+#: the vertical GRF (the largest shortfall below 0.05 BW from 0.5 s, weighed 3000).
 #: step -> stage name -> (the states searched, duration s, measures added, weights changed)
 BALANCE_LATE = {"type": "BalanceOverFeet", "name": "balance_late", "start_time": 2.0,
                 "weight": 3000.0}
 CAPTURE_LATE = dict(BALANCE_LATE, name="capture_late", extrapolated=True)
+GRF_FLOOR = {"type": "GroundReactionForce", "name": "GRF_floor", "min_bw": 0.05,
+             "max_bw": float("inf"), "start_time": 0.5, "aggregate": "max", "weight": 3000.0}
 HOLD_STAGES = {"TP_low_r4140": {
     "hold": (("P3",), 4.0, (), {}), "hold35": (("P3",), 3.5, (), {}),
     "balance": (("P3",), 3.5, (BALANCE_LATE,), {}),
@@ -303,7 +308,8 @@ HOLD_STAGES = {"TP_low_r4140": {
     "capture": (("P3",), 3.0, (CAPTURE_LATE,), {}),
     "risecapture": (("P2", "P3"), 3.0, (CAPTURE_LATE,), {}),
     "riselift": (("P2", "P3"), 3.0, (CAPTURE_LATE,), {"stands_through": 9000.0}),
-    "leanlift": (("P1",), 3.0, (CAPTURE_LATE,), {"stands_through": 9000.0})}}
+    "leanlift": (("P1",), 3.0, (CAPTURE_LATE,), {"stands_through": 9000.0}),
+    "noflight": (("P2", "P3"), 3.0, (CAPTURE_LATE, GRF_FLOOR), {})}}
 
 
 #: timing stages (stages/<step>_<stage>.toml): only the states' durations searched (template

@@ -20,6 +20,9 @@ STAND_FROM = 1.5             # s
 PUSH_OFF_MIN = 0.05          # BW per arm (AP, TP)
 GRF_RANGE = (1.0, 1.8)       # BW
 ENERGY_RANGE = (500.0, 2000.0)  # J per rise
+#: a flight: the vertical GRF below FLIGHT_BW for at least FLIGHT_MIN s (a hop; contact
+#: chatter lifts a foot for a sample or two, 2.5 ms in the shipped rises)
+FLIGHT_BW, FLIGHT_MIN = 0.01, 0.010
 SHOULDER_FLEX_MIN = 10.0     # deg of arm_flex gained during the rise (AS)
 CROSSED_HALF_RANGE = 15.0    # deg around the seated arm angles (AC)
 NO_SUPPORT = ("AC", "AS")    # strategies whose arms must not push on the legs or chair
@@ -76,6 +79,17 @@ def _butt_clearance(model, rec) -> float:
     return least
 
 
+def _longest_flight(rec) -> float:
+    """The longest time (s) the vertical ground reaction force stays below FLIGHT_BW."""
+    low = rec.grf[:, 1] < FLIGHT_BW * rec.body_weight
+    if not low.any():
+        return 0.0
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], low.view(np.int8), [0]))))
+    starts, stops = edges[::2], edges[1::2]
+    t = np.append(rec.t, rec.t[-1] + (rec.t[-1] - rec.t[-2] if rec.t.size > 1 else 0.0))
+    return float(np.max(t[stops] - t[starts]))
+
+
 def _recorded_fitness(sol) -> Optional[float]:
     import json
     try:
@@ -109,6 +123,10 @@ def solution_checks(a, past: bool = True) -> list:
         out.append(Check("stands upright", f"trunk within {UPRIGHT_MAX:g} deg of upright at "
                          f"the end ({' + '.join(chain)})", bool(abs(lean) <= UPRIGHT_MAX),
                          f"{lean:+.0f} deg"))
+    fly = _longest_flight(rec)
+    out.append(Check("feet stay on the ground", f"no stretch of {FLIGHT_MIN * 1000:.0f} ms or "
+                     f"more with the vertical GRF below {FLIGHT_BW} BW (a hop)",
+                     bool(fly < FLIGHT_MIN), f"longest {fly * 1000:.1f} ms"))
     clear = _butt_clearance(model, rec)
     out.append(Check("stays on the chair", "butt sphere centre never below the seat's top",
                      bool(clear >= 0.0), "never over the seat" if math.isinf(clear)
