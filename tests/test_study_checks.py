@@ -86,8 +86,14 @@ def test_tp_low_candidate_hops_and_is_not_a_solution():
     from stsbio.study.analysis import analyze
     from stsbio.study.replay import replay
     cond = load_study("sts3d").condition("TP", "low")
-    checks = solution_checks(analyze(replay(cond)), past=False)
+    rp = replay(cond)
+    checks = solution_checks(analyze(rp), past=False)
     failed = [c.name for c in checks if c.passed is False]
     assert failed == ["feet stay on the ground"]
     fly = next(c for c in checks if c.name == "feet stay on the ground")
     assert 40.0 <= float(fly.value.split()[1]) <= 47.0
+    # the scenarios' FlightTime measure reads the same record the same way
+    from stsbio.measures import make_measure
+    flight = make_measure({"type": "FlightTime", "start_time": 0.5, "weight": 5000.0})
+    assert flight.value(rp.evaluation.record) * 1000 == pytest.approx(
+        float(fly.value.split()[1]), abs=0.05)

@@ -293,13 +293,16 @@ STATE_STAGES["AS_low_490"] = {"stand": {"trunk_upright": 3.0}}
 #: the seated state P1 (the lean that the rise's momentum comes from) with those weights.
 #: risecapture resumed to 120 generations passed every check (best 98.5 at 118) but hops:
 #: its feet leave the ground for 43 ms at the end of the rise; "noflight" adds a floor on
-#: the vertical GRF (the largest shortfall below 0.05 BW from 0.5 s, weighed 3000).
+#: the vertical GRF (the largest shortfall below 0.05 BW from 0.5 s, weighed 3000; it
+#: charges any flight the same, 75: 33 generations cut it to 14.5 ms, then nothing);
+#: "ground" charges the flight's length instead (FlightTime, 5000 per s: 43 ms = 217).
 #: step -> stage name -> (the states searched, duration s, measures added, weights changed)
 BALANCE_LATE = {"type": "BalanceOverFeet", "name": "balance_late", "start_time": 2.0,
                 "weight": 3000.0}
 CAPTURE_LATE = dict(BALANCE_LATE, name="capture_late", extrapolated=True)
 GRF_FLOOR = {"type": "GroundReactionForce", "name": "GRF_floor", "min_bw": 0.05,
              "max_bw": float("inf"), "start_time": 0.5, "aggregate": "max", "weight": 3000.0}
+FLIGHT = {"type": "FlightTime", "name": "flight", "start_time": 0.5, "weight": 5000.0}
 HOLD_STAGES = {"TP_low_r4140": {
     "hold": (("P3",), 4.0, (), {}), "hold35": (("P3",), 3.5, (), {}),
     "balance": (("P3",), 3.5, (BALANCE_LATE,), {}),
@@ -309,7 +312,8 @@ HOLD_STAGES = {"TP_low_r4140": {
     "risecapture": (("P2", "P3"), 3.0, (CAPTURE_LATE,), {}),
     "riselift": (("P2", "P3"), 3.0, (CAPTURE_LATE,), {"stands_through": 9000.0}),
     "leanlift": (("P1",), 3.0, (CAPTURE_LATE,), {"stands_through": 9000.0}),
-    "noflight": (("P2", "P3"), 3.0, (CAPTURE_LATE, GRF_FLOOR), {})}}
+    "noflight": (("P2", "P3"), 3.0, (CAPTURE_LATE, GRF_FLOOR), {}),
+    "ground": (("P2", "P3"), 3.0, (CAPTURE_LATE, FLIGHT), {})}}
 
 
 #: timing stages (stages/<step>_<stage>.toml): only the states' durations searched (template

@@ -91,6 +91,33 @@ class GroundReactionForce(Measure):
         return aggregate(rec.t[w], pen(self.grf_bw(rec)[w]), self.aggregate)
 
 
+def longest_below(t: np.ndarray, y: np.ndarray, level: float) -> float:
+    """The longest time (s) ``y`` stays below ``level`` (a stretch that runs to the end
+    counts one sample interval past the last sample)."""
+    low = np.asarray(y) < level
+    if not low.any():
+        return 0.0
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], low.view(np.int8), [0]))))
+    starts, stops = edges[::2], edges[1::2]
+    t = np.append(t, t[-1] + (t[-1] - t[-2] if t.size > 1 else 0.0))
+    return float(np.max(t[stops] - t[starts]))
+
+
+@dataclass
+class FlightTime(Measure):
+    """The longest time (s) the vertical ground reaction force stays below ``below_bw``:
+    a hop (TP_low's xCoM stage left the ground for 43 ms at the end of its rise).  Unlike a
+    GRF floor, it shortens a flight smoothly: every ms off the ground counts."""
+
+    below_bw: float = 0.01
+
+    kind = "FlightTime"
+
+    def value(self, rec) -> float:
+        w = self._window(rec)
+        return longest_below(rec.t[w], rec.grf[w, 1] / rec.body_weight, self.below_bw)
+
+
 @dataclass
 class ContactForce(Measure):
     """The magnitude (BW) of the summed force of some contact pairs kept below ``max_bw``

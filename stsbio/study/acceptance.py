@@ -81,13 +81,8 @@ def _butt_clearance(model, rec) -> float:
 
 def _longest_flight(rec) -> float:
     """The longest time (s) the vertical ground reaction force stays below FLIGHT_BW."""
-    low = rec.grf[:, 1] < FLIGHT_BW * rec.body_weight
-    if not low.any():
-        return 0.0
-    edges = np.flatnonzero(np.diff(np.concatenate(([0], low.view(np.int8), [0]))))
-    starts, stops = edges[::2], edges[1::2]
-    t = np.append(rec.t, rec.t[-1] + (rec.t[-1] - rec.t[-2] if rec.t.size > 1 else 0.0))
-    return float(np.max(t[stops] - t[starts]))
+    from ..measures.loads import longest_below
+    return longest_below(rec.t, rec.grf[:, 1] / rec.body_weight, FLIGHT_BW)
 
 
 def _recorded_fitness(sol) -> Optional[float]:
