@@ -23,14 +23,17 @@ step, sessions 10-11).
 """
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from stsbio.scenario import load_scenario
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from make_sts3d_scenarios import TRUNK_STDS as TRUNK  # noqa: E402
+
+from stsbio.scenario import load_scenario  # noqa: E402
 
 STUDY = Path(__file__).resolve().parent.parent / "studies" / "sts3d"
 OUT = STUDY / "stages" / "chains"
-TRUNK = {"P3.lumbar_extension.P0": 0.05, "P3.thorax_extension.P0": 0.05}
 
 
 def _vas(f: float) -> dict:

@@ -303,6 +303,9 @@ CAPTURE_LATE = dict(BALANCE_LATE, name="capture_late", extrapolated=True)
 GRF_FLOOR = {"type": "GroundReactionForce", "name": "GRF_floor", "min_bw": 0.05,
              "max_bw": float("inf"), "start_time": 0.5, "aggregate": "max", "weight": 3000.0}
 FLIGHT = {"type": "FlightTime", "name": "flight", "start_time": 0.5, "weight": 5000.0}
+#: the trunk motors' targets in the stand state: searched with std 0.05 rad, not their
+#: template's 0.001 (tools/run_seat_ladder.py's state stages; AP_unloaded_stand)
+TRUNK_STDS = {"P3.lumbar_extension.P0": 0.05, "P3.thorax_extension.P0": 0.05}
 HOLD_STAGES = {"TP_low_r4140": {
     "hold": (("P3",), 4.0, (), {}), "hold35": (("P3",), 3.5, (), {}),
     "balance": (("P3",), 3.5, (BALANCE_LATE,), {}),
@@ -331,10 +334,16 @@ def timing_stage(sc, stage: str, start: str):
         "parameters": [f"{s}.duration" for s in sc["controller"]["states"][:-1]]})
 
 
-def hold_stage(sc, stage: str, duration: float, added=(), weights=None):
+def hold_stage(sc, stage: str, duration: float, added=(), weights=None, states=()):
+    """The step's state stage to ``duration`` s with ``added`` measures; ``states`` (and the
+    trunk motors' targets, std 0.05, where P3 is searched) declared in ``[search]``: its
+    start file (tools/make_state_search_init.py) holds the same stds, so the file now says
+    what it searches."""
     held = state_stage(sc, stage, dict({"trunk_upright": 3.0}, **(weights or {})))
+    trunk = TRUNK_STDS if "P3" in states else {}
     return held.with_changes(simulation={"duration": duration},
-                             measures=list(held.measures) + [dict(m) for m in added])
+                             measures=list(held.measures) + [dict(m) for m in added],
+                             search={"states": list(states), "std": dict(trunk)})
 
 
 def robust_ladder(low, strategy: str) -> list:
@@ -401,8 +410,8 @@ def main() -> None:
             write(state_stage(sc, stage, weights), HERE / "stages")
         for stage, heights in ROBUST_STAGES.get(sc.name, {}).items():
             write(robust_stage(sc, stage, heights), HERE / "stages")
-        for stage, (_, duration, added, weights) in HOLD_STAGES.get(sc.name, {}).items():
-            write(hold_stage(sc, stage, duration, added, weights), HERE / "stages")
+        for stage, (states, duration, added, weights) in HOLD_STAGES.get(sc.name, {}).items():
+            write(hold_stage(sc, stage, duration, added, weights, states), HERE / "stages")
         for stage, start in TIMING_STAGES.get(sc.name, {}).items():
             write(timing_stage(sc, stage, start), HERE / "stages")
     for s in STRATEGIES:

@@ -41,13 +41,13 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 from make_state_search_init import state_search_init  # noqa: E402
-from make_sts3d_scenarios import LADDER_STAGES, ROBUST_LADDERS, STANDS_THROUGH  # noqa: E402
+from make_sts3d_scenarios import (LADDER_STAGES, ROBUST_LADDERS, STANDS_THROUGH,  # noqa: E402
+                                  TRUNK_STDS)
 
 STUDY = HERE.parent / "studies" / "sts3d"
 CHUNK, EXTRA = 5, 4
 STAND_SIGMA = 0.5
 STAND_HEIGHT = 0.85
-TRUNK_STDS = {"P3.lumbar_extension.P0": 0.05, "P3.thorax_extension.P0": 0.05}
 
 
 def steps(strategy: str, first: int, last: int | None = None) -> list:
