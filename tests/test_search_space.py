@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from stsbio.control import ParameterSet
-from stsbio.control.search_space import SearchSpaceError, restrict, scale
+from stsbio.control.search_space import (ARM_PARAMETER, SearchSpaceError, restrict, scale,
+                                       take_arms)
 from stsbio.scenario import ScenarioError, load_scenario
 from stsbio.scenario.setup import build
 
@@ -103,3 +104,35 @@ def test_scale_and_restrict_on_a_small_set():
         restrict(p.copy(), parameters=("P9.x",))
     with pytest.raises(SearchSpaceError, match="no controller state"):
         restrict(p.copy(), states=("P3",), known_states=("P1", "P2"))
+
+
+def test_arms_from_takes_every_arm_parameter_of_the_donor_and_nothing_else():
+    p = ParameterSet(["P1.VAS.KL", "P1.TRIL.C0", "P2.TRIL-BICL.KL", "P2.DEL1.KV"],
+                     mean=[1.0, 0.3, 0.2, 0.4], std=[0.1] * 4, min=[-np.inf] * 4,
+                     max=[np.inf] * 4)
+    donor = ParameterSet(["P1.VAS.KL", "P1.TRIL.C0", "P2.TRIL-BICL.KL", "P2.DEL1.KV"],
+                         mean=[9.0, 0.05, 0.0, 0.7], std=[0.0] * 4, min=[-np.inf] * 4,
+                         max=[np.inf] * 4)
+    out = take_arms(p, donor)
+    assert list(out.value) == [1.0, 0.05, 0.0, 0.7] and list(out.mean) == list(out.value)
+    assert list(p.value) == [1.0, 0.3, 0.2, 0.4]            # the start itself unchanged
+    short = ParameterSet(["P1.TRIL.C0"], mean=[0.1], std=[0.0], min=[-np.inf], max=[np.inf])
+    with pytest.raises(SearchSpaceError, match="no parameter 'P2.TRIL-BICL.KL'"):
+        take_arms(p, short)
+
+
+def test_declared_arms_from_is_the_swapped_start():
+    # AC_normal_from_AS: AS_normal's solution with the AC curriculum's arm reflexes
+    sc = load_scenario(STUDY / "stages" / "AC_normal_from_AS.toml")
+    got = build(sc).template
+    rise = ParameterSet.read_par(STUDY / "results" / "AS_normal" / "best.par")
+    arms = ParameterSet.read_par(STUDY / "init" / "AC_normal_stand_best.par")
+    swapped = [n for n in got.names if ARM_PARAMETER.match(n)]
+    assert len(swapped) > 600
+    for n in got.names:
+        want = arms[n] if n in swapped else rise[n]
+        assert got.value[got.names.index(n)] == want, n
+    with pytest.raises(ScenarioError, match=r"\[search\] arms_from: .*nothing.par: no such"):
+        build(sc.with_changes(search={"arms_from": "nothing.par"}))
+    with pytest.raises(ScenarioError, match=r"arms_from = 3: expected a .par"):
+        sc.with_changes(search={"arms_from": 3})

@@ -296,6 +296,8 @@ STATE_STAGES["AS_low_490"] = {"stand": {"trunk_upright": 3.0}}
 #: the vertical GRF (the largest shortfall below 0.05 BW from 0.5 s, weighed 3000; it
 #: charges any flight the same, 75: 33 generations cut it to 14.5 ms, then nothing);
 #: "ground" charges the flight's length instead (FlightTime, 5000 per s: 43 ms = 217).
+#: ground's best (resumed to 171 generations) kept a 17.5-18 ms flight while it improved
+#: the rest; "ground2" weighs the flight 4x more (20000 per s) from that best.
 #: step -> stage name -> (the states searched, duration s, measures added, weights changed)
 BALANCE_LATE = {"type": "BalanceOverFeet", "name": "balance_late", "start_time": 2.0,
                 "weight": 3000.0}
@@ -316,7 +318,8 @@ HOLD_STAGES = {"TP_low_r4140": {
     "riselift": (("P2", "P3"), 3.0, (CAPTURE_LATE,), {"stands_through": 9000.0}),
     "leanlift": (("P1",), 3.0, (CAPTURE_LATE,), {"stands_through": 9000.0}),
     "noflight": (("P2", "P3"), 3.0, (CAPTURE_LATE, GRF_FLOOR), {}),
-    "ground": (("P2", "P3"), 3.0, (CAPTURE_LATE, FLIGHT), {})}}
+    "ground": (("P2", "P3"), 3.0, (CAPTURE_LATE, FLIGHT), {}),
+    "ground2": (("P2", "P3"), 3.0, (CAPTURE_LATE, dict(FLIGHT, weight=20000.0)), {})}}
 
 
 #: timing stages (stages/<step>_<stage>.toml): only the states' durations searched (template
@@ -326,6 +329,46 @@ HOLD_STAGES = {"TP_low_r4140": {
 #: population collapsed onto the start, 230.2, every sample the same rise: the states
 #: switch on the 1 ms control step).  step -> stage -> start
 TIMING_STAGES = {"TP_low_r4140": {"timing": "../init/TP_low_r4140_risecapture_best.par"}}
+
+
+#: strategy transfers (stages/<S>_<condition>_from_<T>.toml): strategy S's scenario warm-
+#: started from strategy T's rise, with the arms searched (AP_normal came from TP_normal's
+#: solution this way, AP_normal_quiet_run1).  On the low seat, on the seats where T's rise
+#: stands, with T's hold-stage measures (trunk upright weighed 3, the extrapolated mass
+#: centre over the feet from 2 s, the flight): AP's own seat ladder (0.4825 m, P3: 40
+#: generations) found nothing that stood.  AC from AS_normal: holding AC's seated arm angles
+#: through AS_normal's, TP_normal's or AP_normal's rise keeps the forearms at least 32, 43
+#: or 47 mm off the thighs (tools/arm_thigh_clearance.py, "all arm"), where the AC
+#: curriculum's deeper leans (lumbar -68...-85 deg) put them inside the thighs; AS_normal's
+#: rise is the one without a hand push.  Its arms are the AC curriculum's best
+#: (AC_ARMS: AC_normal_stand_run1, arms within their ranges): AS_normal's own arm reflexes
+#: on the crossed pose rotate the humeri 120 deg (fitness 247822; AC's arms: 6374, falling
+#: backwards at 1.6 s, the crossed arms' mass further back than the swinging ones').
+AC_ARMS = "../init/AC_normal_stand_best.par"
+#: (S, condition) -> (T, the seats (None: the scenario's), start, the [search] section:
+#: AP's arms quieted as AP_normal's were, the others' searched as AS_normal's)
+_TP_LOW = ("TP", [0.414, 0.417], "../init/TP_low_r4140_ground_best.par")
+TRANSFER_STAGES = {("AP", "low"): _TP_LOW + ({"quiet_arms": True, "arm_std": 0.1},),
+                   ("AS", "low"): _TP_LOW + ({"arm_std": 0.1},),
+                   ("AC", "normal"): ("AS", None, "../results/AS_normal/best.par",
+                                      {"arm_std": 0.1, "arms_from": AC_ARMS})}
+TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
+
+
+def transfer_stage(sc, key):
+    """``sc`` (the condition's scenario) moved onto its TRANSFER_STAGES rise."""
+    source, seats, start, search = TRANSFER_STAGES[key]
+    changes = {}
+    measures = [dict(m) for m in sc.measures]
+    if seats is not None:
+        changes = {"chair": {"seat": "normal", "seat_heights": list(seats)},
+                   "pose": {"seat": "normal"}}
+        measures = [dict(m, weight=3.0) if m.get("name") == "trunk_upright" else m
+                    for m in measures] + [dict(CAPTURE_LATE), dict(FLIGHT)]
+    return sc.with_changes(
+        name=f"{sc.name}_from_{source}", measures=measures,
+        controller={"init": start, "use_init_std": False},
+        search=dict(search), optimizer=TRANSFER_OPTIMIZER, **changes)
 
 
 def timing_stage(sc, stage: str, start: str):
@@ -420,6 +463,8 @@ def main() -> None:
             write(sc, HERE)
             if (s, c) in ARM_SEARCH:
                 write(arm_search(sc), HERE / "stages")
+            if (s, c) in TRANSFER_STAGES:
+                write(transfer_stage(sc, (s, c)), HERE / "stages")
             if c == "low":
                 for st in low_seat_steps(sc, s):
                     write(st, HERE / "stages")

@@ -10,6 +10,9 @@ A scenario's ``[search]`` section (every key optional)::
     arm_std = 0.1              # the arm muscles' parameters' search std (all states searched)
     std = { "P3.lumbar_extension.P0" = 0.05 }   # one searched parameter's std
     scale = { '^P2\\.VAS\\.(C0|KL|KV|KF)$' = 0.5 }   # start values x factor (regex search)
+    arms_from = "../init/AC_arms.par"   # the arm muscles' start values from this .par (its
+                               # best column; relative to the scenario): another strategy's
+                               # arm reflexes on this rise
     quiet_arms = false         # start with the arm muscles' antagonist and trunk feedback
                                # off and their pre-activations QUIET_C0
 
@@ -18,7 +21,7 @@ VAS and GMAX gains by hand too, 3.4): a scenario that says it can be rerun from 
 of the run before (its ``[controller] init``), with no start file written in between, so
 that ``stsbio study --optimize`` replays a whole chain of runs.
 
-Order: ``scale``, then ``quiet_arms``, change the start (``init``) before the template takes
+Order: ``arms_from``, ``scale``, then ``quiet_arms``, change the start (``init``) before the template takes
 its values; ``states``/``arm_states`` then hold every other parameter (std 0), ``arm_std``
 sets the searched arm parameters' std, and ``std`` single ones (each must be searched).
 """
@@ -32,7 +35,7 @@ from .parameters import ParameterSet
 from .pathways import UPPER_LIMB_GROUPS
 
 __all__ = ["SearchSpace", "SearchSpaceError", "ARM_PARAMETER", "quiet_arms", "scale",
-           "restrict", "QUIET_C0"]
+           "take_arms", "restrict", "QUIET_C0"]
 
 #: a parameter of an arm muscle (shoulder and elbow muscles, thesis Table A3 / Table 1's
 #: upper-limb groups): its own reflexes, its antagonist and trunk feedback
@@ -63,6 +66,22 @@ def scale(par: ParameterSet, factors: Mapping[str, float]) -> ParameterSet:
         for i in hits:
             out.value[i] *= factor
             out.mean[i] *= factor
+    return out
+
+
+def take_arms(par: ParameterSet, donor: ParameterSet) -> ParameterSet:
+    """``par`` with every arm-muscle parameter (:data:`ARM_PARAMETER`) set to ``donor``'s
+    best value (value and mean).  Each of ``par``'s arm parameters must be in ``donor``:
+    a donor of another controller layout would silently leave some as they were."""
+    out = par.copy()
+    arms = [i for i, n in enumerate(out.names) if ARM_PARAMETER.match(n)]
+    missing = [out.names[i] for i in arms if out.names[i] not in donor]
+    if not arms or missing:
+        raise SearchSpaceError("arms_from: " + (f"no parameter {missing[0]!r} ({len(missing)} "
+                                                "arm parameters missing)" if missing else
+                                                "the start has no arm parameters"))
+    for i in arms:
+        out.value[i] = out.mean[i] = donor[out.names[i]]
     return out
 
 
@@ -127,21 +146,26 @@ class SearchSpace:
     arm_std: Optional[float] = None
     scale: Mapping[str, float] = field(default_factory=dict)
     quiet_arms: bool = False
+    arms_from: Optional[str] = None
 
     @classmethod
     def from_section(cls, section: Mapping) -> "SearchSpace":
         return cls(tuple(section.get("states") or ()), tuple(section.get("arm_states") or ()),
                    tuple(section.get("parameters") or ()), dict(section.get("std") or {}),
                    section.get("arm_std"), dict(section.get("scale") or {}),
-                   bool(section.get("quiet_arms")))
+                   bool(section.get("quiet_arms")), section.get("arms_from"))
 
     @property
     def changes_start(self) -> bool:
-        return bool(self.scale) or self.quiet_arms
+        return bool(self.scale) or self.quiet_arms or self.arms_from is not None
 
-    def start(self, init: ParameterSet) -> ParameterSet:
-        """The start ``init`` after ``scale`` and ``quiet_arms``."""
-        out = scale(init, self.scale) if self.scale else init
+    def start(self, init: ParameterSet, arms: Optional[ParameterSet] = None) -> ParameterSet:
+        """The start ``init`` after ``arms_from`` (``arms``: that file, read), ``scale`` and
+        ``quiet_arms``."""
+        if (arms is None) != (self.arms_from is None):
+            raise SearchSpaceError("arms_from: give the file's parameters to start()")
+        out = take_arms(init, arms) if arms is not None else init
+        out = scale(out, self.scale) if self.scale else out
         return quiet_arms(out) if self.quiet_arms else out
 
     def apply(self, template: ParameterSet, known_states=None) -> ParameterSet:

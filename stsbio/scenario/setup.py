@@ -105,11 +105,18 @@ def _template(scenario: Scenario, layout):
         if init is not None:
             if not init.exists():
                 raise ScenarioError(f"{where}: [controller] init: {init}: no such file")
-            t.apply_init(search.start(ParameterSet.read_par(init)), use_std=c["use_init_std"],
+            arms = None
+            if search.arms_from is not None:
+                arms_path = scenario.path(search.arms_from)
+                if not arms_path.exists():
+                    raise ScenarioError(f"{where}: [search] arms_from: {arms_path}: no such file")
+                arms = ParameterSet.read_par(arms_path)
+            t.apply_init(search.start(ParameterSet.read_par(init), arms),
+                         use_std=c["use_init_std"],
                          std_factor=c["init_std_factor"], std_offset=c["init_std_offset"],
                          use_best_as_mean=c["init_use_best"])
         elif search.changes_start:
-            raise SearchSpaceError("scale and quiet_arms change the start: give "
+            raise SearchSpaceError("scale, quiet_arms and arms_from change the start: give "
                                    "[controller] init")
         search.apply(t, known_states=tuple(c["states"]))
     except SearchSpaceError as err:

@@ -75,7 +75,7 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
                    "init_std_factor": 1.0, "init_std_offset": 0.0, "control_step": 0.001,
                    "priors": {}, "states": ["P1", "P2"]},
     "search": {"states": [], "arm_states": [], "parameters": [], "std": {}, "arm_std": None,
-               "scale": {}, "quiet_arms": False},
+               "scale": {}, "quiet_arms": False, "arms_from": None},
     "optimizer": {"popsize": 10, "sigma": 1.0, "seed": 1, "max_generations": 1000,
                   "min_progress": 1e-4, "min_progress_window": 500, "max_errors": None,
                   "evaluator": "process", "workers": None},
@@ -192,6 +192,10 @@ def _check_search(sec: dict, states: list, where: str) -> None:
         except re.error as err:
             raise ScenarioError(f"{where}: [search] scale {pattern!r}: not a regular "
                                 f"expression: {err}") from None
+    if sec["arms_from"] is not None and not (isinstance(sec["arms_from"], str)
+                                             and sec["arms_from"]):
+        raise ScenarioError(f"{where}: [search] arms_from = {sec['arms_from']!r}: expected a "
+                            ".par file's path")
     if sec["arm_std"] is not None and not sec["arm_std"] > 0:
         raise ScenarioError(f"{where}: [search] arm_std must be > 0, got {sec['arm_std']}")
 
