@@ -78,15 +78,21 @@ def test_longest_flight_is_the_longest_stretch_without_ground_force():
     assert _longest_flight(rec) == pytest.approx(0.005)
 
 
-def test_tp_low_candidate_hops_and_is_not_a_solution():
-    """TP_low's committed candidate (results/TP_low, session 12) passes every other check at
-    0.414 m but leaves the ground for 43 ms at the end of its rise: a hop, not a sit-to-stand."""
+def test_tp_low_session12_candidate_hops_and_is_not_a_solution():
+    """TP_low's session-12 candidate (risecapture's generation-118 best, then
+    results/TP_low) passes every other check at 0.414 m but leaves the ground for 43 ms at
+    the end of its rise: a hop, not a sit-to-stand.  TP_low's solution came from it in
+    three more runs that shortened the flight (FlightTime)."""
+    from pathlib import Path
     from stsbio.study import load_study
     from stsbio.study.acceptance import solution_checks
     from stsbio.study.analysis import analyze
-    from stsbio.study.replay import replay
+    from stsbio.study.replay import Solution, replay
+    here = Path(__file__).resolve().parents[1] / "studies" / "sts3d"
+    run = here / "curriculum" / "runs" / "TP_low_r4140_risecapture_run1"
     cond = load_study("sts3d").condition("TP", "low")
-    rp = replay(cond)
+    rp = replay(cond, Solution(run, run / "scenario.toml",
+                               here / "init" / "TP_low_r4140_risecapture_gen118_best.par"))
     checks = solution_checks(analyze(rp), past=False)
     failed = [c.name for c in checks if c.passed is False]
     assert failed == ["feet stay on the ground"]

@@ -83,8 +83,14 @@ CHAINS = {
     "TP_low": ("init/TP_low_r4140_restand_best.par", (
         Step("curriculum/runs/TP_low_r4140_balance3_run1", 28,
              "init/TP_low_r4140_balance3_best.par", {"states": ["P3"], "std": TRUNK}, True),
-        Step("results/TP_low", 120, "results/TP_low/best.par",
-             {"states": ["P2", "P3"], "std": TRUNK}, True))),
+        Step("curriculum/runs/TP_low_r4140_risecapture_run1", 120,
+             "init/TP_low_r4140_risecapture_gen118_best.par",
+             {"states": ["P2", "P3"], "std": TRUNK}, True),
+        Step("curriculum/runs/TP_low_r4140_noflight_run1", 58,
+             "init/TP_low_r4140_noflight_best.par", {"states": ["P2", "P3"], "std": TRUNK}, True),
+        Step("curriculum/runs/TP_low_r4140_ground_run1", 172, "init/TP_low_r4140_ground_best.par",
+             {"states": ["P2", "P3"], "std": TRUNK}, True),
+        Step("results/TP_low", 100, "results/TP_low/best.par"))),   # ground2
 }
 
 
