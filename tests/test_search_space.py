@@ -136,3 +136,14 @@ def test_declared_arms_from_is_the_swapped_start():
         build(sc.with_changes(search={"arms_from": "nothing.par"}))
     with pytest.raises(ScenarioError, match=r"arms_from = 3: expected a .par"):
         sc.with_changes(search={"arms_from": 3})
+
+
+def test_a_run_folder_carries_its_arms_from_file(tmp_path):
+    from stsbio.scenario.optimization import prepare_folder
+    sc = load_scenario(STUDY / "stages" / "AC_normal_from_AS.toml")
+    prepare_folder(sc, tmp_path)
+    assert (tmp_path / "arms_from.par").read_bytes() == (
+        STUDY / "init" / "AC_normal_stand_best.par").read_bytes()
+    ran = load_scenario(tmp_path / "scenario.toml")
+    assert ran["search"]["arms_from"] == "arms_from.par"
+    np.testing.assert_array_equal(build(ran).template.value, build(sc).template.value)

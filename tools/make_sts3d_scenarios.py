@@ -335,8 +335,8 @@ TIMING_STAGES = {"TP_low_r4140": {"timing": "../init/TP_low_r4140_risecapture_be
 #: started from strategy T's rise, with the arms searched (AP_normal came from TP_normal's
 #: solution this way, AP_normal_quiet_run1).  On the low seat, on the seats where T's rise
 #: stands, with T's hold-stage measures (trunk upright weighed 3, the extrapolated mass
-#: centre over the feet from 2 s, the flight): AP's own seat ladder (0.4825 m, P3: 40
-#: generations) found nothing that stood.  AC from AS_normal: holding AC's seated arm angles
+#: centre over the feet from 2 s, the flight as ground2 weighs it): AP's own seat ladder
+#: (0.4825 m, P3: 40 generations) found nothing that stood.  AC from AS_normal: holding AC's seated arm angles
 #: through AS_normal's, TP_normal's or AP_normal's rise keeps the forearms at least 32, 43
 #: or 47 mm off the thighs (tools/arm_thigh_clearance.py, "all arm"), where the AC
 #: curriculum's deeper leans (lumbar -68...-85 deg) put them inside the thighs; AS_normal's
@@ -344,14 +344,18 @@ TIMING_STAGES = {"TP_low_r4140": {"timing": "../init/TP_low_r4140_risecapture_be
 #: (AC_ARMS: AC_normal_stand_run1, arms within their ranges): AS_normal's own arm reflexes
 #: on the crossed pose rotate the humeri 120 deg (fitness 247822; AC's arms: 6374, falling
 #: backwards at 1.6 s, the crossed arms' mass further back than the swinging ones').
+#: Searching every parameter from there (sigma 0.3, 48 generations): every candidate fell;
+#: the mass centre moves back from seat-off (1.08 s) on, so only the rise and stand states
+#: are searched, as the seat ladder's "risestand" stages.
 AC_ARMS = "../init/AC_normal_stand_best.par"
 #: (S, condition) -> (T, the seats (None: the scenario's), start, the [search] section:
 #: AP's arms quieted as AP_normal's were, the others' searched as AS_normal's)
-_TP_LOW = ("TP", [0.414, 0.417], "../init/TP_low_r4140_ground_best.par")
+_TP_LOW = ("TP", [0.414, 0.417], "../results/TP_low/best.par")
 TRANSFER_STAGES = {("AP", "low"): _TP_LOW + ({"quiet_arms": True, "arm_std": 0.1},),
                    ("AS", "low"): _TP_LOW + ({"arm_std": 0.1},),
                    ("AC", "normal"): ("AS", None, "../results/AS_normal/best.par",
-                                      {"arm_std": 0.1, "arms_from": AC_ARMS})}
+                                      {"arm_std": 0.1, "arms_from": AC_ARMS,
+                                       "states": ["P2", "P3"], "std": TRUNK_STDS})}
 TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 
 
@@ -364,7 +368,7 @@ def transfer_stage(sc, key):
         changes = {"chair": {"seat": "normal", "seat_heights": list(seats)},
                    "pose": {"seat": "normal"}}
         measures = [dict(m, weight=3.0) if m.get("name") == "trunk_upright" else m
-                    for m in measures] + [dict(CAPTURE_LATE), dict(FLIGHT)]
+                    for m in measures] + [dict(CAPTURE_LATE), dict(FLIGHT, weight=20000.0)]
     return sc.with_changes(
         name=f"{sc.name}_from_{source}", measures=measures,
         controller={"init": start, "use_init_std": False},

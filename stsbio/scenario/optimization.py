@@ -6,7 +6,7 @@ generation, ``resume`` after an interruption, a .par at each new best).  Each ru
 also gets:
 
 * ``scenario.toml`` — the scenario as run (its ``init`` .par copied beside it as
-  ``init.par``), so ``stsbio evaluate <folder>/scenario.toml --par <best>.par`` replays it;
+  ``init.par``, a ``[search] arms_from`` one as ``arms_from.par``), so ``stsbio evaluate <folder>/scenario.toml --par <best>.par`` replays it;
 * ``best.par`` — every controller parameter (the free ones at the best candidate; the
   scenario's later runs can start from it, as the thesis warm-started its conditions);
 * ``best.sto`` — the best candidate's trajectory at 100 Hz (coordinates in degrees, as
@@ -46,7 +46,8 @@ def compact(trajectory, rate: float = COMPACT_RATE):
 
 
 def prepare_folder(scenario: Scenario, folder: Path) -> None:
-    """Write ``scenario.toml`` (and ``init.par``) into a run folder."""
+    """Write ``scenario.toml`` (and ``init.par``, and ``arms_from.par`` where ``[search]``
+    names one) into a run folder, so that it replays from the folder alone."""
     folder.mkdir(parents=True, exist_ok=True)
     sc = scenario
     init = scenario.path(scenario["controller"]["init"])
@@ -54,6 +55,12 @@ def prepare_folder(scenario: Scenario, folder: Path) -> None:
         shutil.copyfile(init, folder / "init.par.tmp")
         (folder / "init.par.tmp").replace(folder / "init.par")
         sc = scenario.with_changes(controller={"init": "init.par"})
+    arms = scenario.path(scenario["search"]["arms_from"])
+    if arms is not None:
+        # the [search] section's other start file travels with the run as init.par does
+        shutil.copyfile(arms, folder / "arms_from.par.tmp")
+        (folder / "arms_from.par.tmp").replace(folder / "arms_from.par")
+        sc = sc.with_changes(search={"arms_from": "arms_from.par"})
     model = scenario["model"]["file"]
     local = scenario.path(model)
     if local is not None and local.exists():
