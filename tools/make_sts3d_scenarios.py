@@ -357,13 +357,18 @@ TRANSFER_STAGES = {("AP", "low"): _TP_LOW + ({"quiet_arms": True, "arm_std": 0.1
                                       {"arm_std": 0.1, "arms_from": AC_ARMS,
                                        "states": ["P2", "P3"], "std": TRUNK_STDS})}
 TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
+#: measure weights changed: AS_low_from_TP_run1 (60 generations at arms_on_legs' 300 per
+#: BW) stood by pushing 1.5 BW on the thighs, TP's strategy; a term that must reach zero
+#: has to dominate the fitness while it is not zero (TP_low's flight, ground2)
+TRANSFER_WEIGHTS = {("AS", "low"): {"arms_on_legs": 3000.0}}
 
 
 def transfer_stage(sc, key):
     """``sc`` (the condition's scenario) moved onto its TRANSFER_STAGES rise."""
     source, seats, start, search = TRANSFER_STAGES[key]
     changes = {}
-    measures = [dict(m) for m in sc.measures]
+    weights = TRANSFER_WEIGHTS.get(key, {})
+    measures = [dict(m, weight=weights.get(m.get("name"), m["weight"])) for m in sc.measures]
     if seats is not None:
         changes = {"chair": {"seat": "normal", "seat_heights": list(seats)},
                    "pose": {"seat": "normal"}}
