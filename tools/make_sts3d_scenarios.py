@@ -359,8 +359,27 @@ TRANSFER_STAGES = {("AP", "low"): _TP_LOW + ({"quiet_arms": True, "arm_std": 0.1
 TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: measure weights changed: AS_low_from_TP_run1 (60 generations at arms_on_legs' 300 per
 #: BW) stood by pushing 1.5 BW on the thighs, TP's strategy; a term that must reach zero
-#: has to dominate the fitness while it is not zero (TP_low's flight, ground2)
-TRANSFER_WEIGHTS = {("AS", "low"): {"arms_on_legs": 3000.0}}
+#: has to dominate the fitness while it is not zero (TP_low's flight, ground2).  AP from
+#: TP_low (AP_low_from_TP_run1, 16 generations at 300 per BW) went the same way: forearms
+#: 0.8-0.9 BW on the thighs, the hands off the armrests
+TRANSFER_WEIGHTS = {("AS", "low"): {"arms_on_legs": 3000.0},
+                    ("AP", "low"): {"arms_on_legs": 3000.0}}
+
+
+#: reweighed stages (stages/<scenario>_<stage>.toml): the scenario from a committed best,
+#: every parameter searched (template stds), some measures weighed so that what must reach
+#: zero dominates.  AC's curriculum best (AC_normal_stand_run1) passes every check but AC's
+#: "does not push off": its forearms rest 0.12 and 0.08 BW on the thighs through the lean
+#: (arms_on_legs 276 of its 654 at 2000 per BW).  scenario -> stage -> (start, weights, sigma)
+REWEIGHED_STAGES = {"AC_normal": {"clear": ("../init/AC_normal_stand_best.par",
+                                            {"arms_on_legs": 20000.0}, 0.15)}}
+
+
+def reweighed_stage(sc, stage: str, start: str, weights: dict, sigma: float):
+    measures = [dict(m, weight=weights.get(m.get("name"), m["weight"])) for m in sc.measures]
+    return sc.with_changes(name=f"{sc.name}_{stage}", measures=measures,
+                           controller={"init": start, "use_init_std": False},
+                           optimizer=dict(TRANSFER_OPTIMIZER, sigma=sigma))
 
 
 def transfer_stage(sc, key):
@@ -472,6 +491,8 @@ def main() -> None:
             write(sc, HERE)
             if (s, c) in ARM_SEARCH:
                 write(arm_search(sc), HERE / "stages")
+            for stage, args in REWEIGHED_STAGES.get(sc.name, {}).items():
+                write(reweighed_stage(sc, stage, *args), HERE / "stages")
             if (s, c) in TRANSFER_STAGES:
                 write(transfer_stage(sc, (s, c)), HERE / "stages")
             if c == "low":
