@@ -361,9 +361,12 @@ TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: BW) stood by pushing 1.5 BW on the thighs, TP's strategy; a term that must reach zero
 #: has to dominate the fitness while it is not zero (TP_low's flight, ground2).  AP from
 #: TP_low (AP_low_from_TP_run1, 16 generations at 300 per BW) went the same way: forearms
-#: 0.8-0.9 BW on the thighs, the hands off the armrests
+#: 0.8-0.9 BW on the thighs, the hands off the armrests; at 3000 (run 2, 85 generations)
+#: its best stood from 0.417 m with no arm support at all (each hand's armrest shortfall
+#: cost 75), so the hands on the armrests weigh 10x more (run 3, from run 2's best)
 TRANSFER_WEIGHTS = {("AS", "low"): {"arms_on_legs": 3000.0},
-                    ("AP", "low"): {"arms_on_legs": 3000.0}}
+                    ("AP", "low"): {"arms_on_legs": 3000.0, "hand_on_armrest_r": 30000.0,
+                                    "hand_on_armrest_l": 30000.0}}
 
 
 #: reweighed stages (stages/<scenario>_<stage>.toml): the scenario from a committed best,
