@@ -134,8 +134,10 @@ def test_declared_arms_from_is_the_swapped_start():
         assert got.value[got.names.index(n)] == want, n
     with pytest.raises(ScenarioError, match=r"\[search\] arms_from: .*nothing.par: no such"):
         build(sc.with_changes(search={"arms_from": "nothing.par"}))
-    with pytest.raises(ScenarioError, match=r"arms_from = 3: expected a .par"):
+    with pytest.raises(ScenarioError, match=r"\[search\] arms_from = 3: expected str"):
         sc.with_changes(search={"arms_from": 3})
+    with pytest.raises(ScenarioError, match=r"arms_from = '': expected a .par"):
+        sc.with_changes(search={"arms_from": ""})
 
 
 def test_a_run_folder_carries_its_arms_from_file(tmp_path):

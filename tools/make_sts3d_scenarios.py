@@ -336,9 +336,9 @@ TIMING_STAGES = {"TP_low_r4140": {"timing": "../init/TP_low_r4140_risecapture_be
 #: solution this way, AP_normal_quiet_run1).  On the low seat, on the seats where T's rise
 #: stands, with T's hold-stage measures (trunk upright weighed 3, the extrapolated mass
 #: centre over the feet from 2 s, the flight as ground2 weighs it): AP's own seat ladder
-#: (0.4825 m, P3: 40 generations) found nothing that stood.  AC from AS_normal: holding AC's seated arm angles
-#: through AS_normal's, TP_normal's or AP_normal's rise keeps the forearms at least 32, 43
-#: or 47 mm off the thighs (tools/arm_thigh_clearance.py, "all arm"), where the AC
+#: (0.4825 m, P3: 40 generations) found nothing that stood.  AC from AS_normal: holding
+#: AC's seated arm angles through AS_normal's, TP_normal's or AP_normal's rise keeps the
+#: forearms at least 32, 43 or 47 mm off the thighs (tools/arm_thigh_clearance.py, "all arm"), where the AC
 #: curriculum's deeper leans (lumbar -68...-85 deg) put them inside the thighs; AS_normal's
 #: rise is the one without a hand push.  Its arms are the AC curriculum's best
 #: (AC_ARMS: AC_normal_stand_run1, arms within their ranges): AS_normal's own arm reflexes

@@ -21,9 +21,10 @@ VAS and GMAX gains by hand too, 3.4): a scenario that says it can be rerun from 
 of the run before (its ``[controller] init``), with no start file written in between, so
 that ``stsbio study --optimize`` replays a whole chain of runs.
 
-Order: ``arms_from``, ``scale``, then ``quiet_arms``, change the start (``init``) before the template takes
-its values; ``states``/``arm_states`` then hold every other parameter (std 0), ``arm_std``
-sets the searched arm parameters' std, and ``std`` single ones (each must be searched).
+Order: ``arms_from``, ``scale``, then ``quiet_arms``, change the start (``init``) before the
+template takes its values; ``states``/``arm_states`` then hold every other parameter (std 0),
+``arm_std`` sets the searched arm parameters' std, and ``std`` single ones (each must be
+searched).
 """
 from __future__ import annotations
 

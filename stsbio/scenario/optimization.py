@@ -6,7 +6,8 @@ generation, ``resume`` after an interruption, a .par at each new best).  Each ru
 also gets:
 
 * ``scenario.toml`` — the scenario as run (its ``init`` .par copied beside it as
-  ``init.par``, a ``[search] arms_from`` one as ``arms_from.par``), so ``stsbio evaluate <folder>/scenario.toml --par <best>.par`` replays it;
+  ``init.par``, a ``[search] arms_from`` one as ``arms_from.par``), so
+  ``stsbio evaluate <folder>/scenario.toml --par <best>.par`` replays it;
 * ``best.par`` — every controller parameter (the free ones at the best candidate; the
   scenario's later runs can start from it, as the thesis warm-started its conditions);
 * ``best.sto`` — the best candidate's trajectory at 100 Hz (coordinates in degrees, as

@@ -89,7 +89,7 @@ _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": fl
           "max_generations": int, "min_progress": float, "min_progress_window": int,
           "posture": str, "lean_deg": float, "states": list, "arm_states": list,
           "parameters": list,
-          "arm_std": float, "quiet_arms": bool}
+          "arm_std": float, "quiet_arms": bool, "arms_from": str}
 
 
 @dataclass
@@ -192,10 +192,8 @@ def _check_search(sec: dict, states: list, where: str) -> None:
         except re.error as err:
             raise ScenarioError(f"{where}: [search] scale {pattern!r}: not a regular "
                                 f"expression: {err}") from None
-    if sec["arms_from"] is not None and not (isinstance(sec["arms_from"], str)
-                                             and sec["arms_from"]):
-        raise ScenarioError(f"{where}: [search] arms_from = {sec['arms_from']!r}: expected a "
-                            ".par file's path")
+    if sec["arms_from"] == "":
+        raise ScenarioError(f"{where}: [search] arms_from = '': expected a .par file's path")
     if sec["arm_std"] is not None and not sec["arm_std"] > 0:
         raise ScenarioError(f"{where}: [search] arm_std must be > 0, got {sec['arm_std']}")
 
