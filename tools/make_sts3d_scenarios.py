@@ -363,10 +363,12 @@ TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: TP_low (AP_low_from_TP_run1, 16 generations at 300 per BW) went the same way: forearms
 #: 0.8-0.9 BW on the thighs, the hands off the armrests; at 3000 (run 2, 85 generations)
 #: its best stood from 0.417 m with no arm support at all (each hand's armrest shortfall
-#: cost 75), so the hands on the armrests weigh 10x more (run 3, from run 2's best)
+#: cost 75), so the hands on the armrests weighed 10x more (run 3, from run 2's best: by
+#: generation 29 it stood from both seats, pushing 0.25 BW per armrest, with the pelvis
+#: 0.79 m at 1.5 s); run 4, from run 3's best, weighs them as AP_normal does again and
+#: the lowest pelvis height 3x (as riselift did)
 TRANSFER_WEIGHTS = {("AS", "low"): {"arms_on_legs": 3000.0},
-                    ("AP", "low"): {"arms_on_legs": 3000.0, "hand_on_armrest_r": 30000.0,
-                                    "hand_on_armrest_l": 30000.0}}
+                    ("AP", "low"): {"arms_on_legs": 3000.0, "stands_through": 9000.0}}
 
 
 #: reweighed stages (stages/<scenario>_<stage>.toml): the scenario from a committed best,
