@@ -365,10 +365,13 @@ TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: its best stood from 0.417 m with no arm support at all (each hand's armrest shortfall
 #: cost 75), so the hands on the armrests weighed 10x more (run 3, from run 2's best: by
 #: generation 29 it stood from both seats, pushing 0.25 BW per armrest, with the pelvis
-#: 0.79 m at 1.5 s); run 4, from run 3's best, weighs them as AP_normal does again and
-#: the lowest pelvis height 3x (as riselift did)
+#: 0.79 m at 1.5 s); run 4, from run 3's best, weighed them as AP_normal does again and
+#: the lowest pelvis height 3x (as riselift did): by generation 21 it stood at 0.882 m,
+#: with the hands off the armrests; run 5, from run 4's best, weighs both
 TRANSFER_WEIGHTS = {("AS", "low"): {"arms_on_legs": 3000.0},
-                    ("AP", "low"): {"arms_on_legs": 3000.0, "stands_through": 9000.0}}
+                    ("AP", "low"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
+                                    "hand_on_armrest_r": 30000.0,
+                                    "hand_on_armrest_l": 30000.0}}
 
 
 #: reweighed stages (stages/<scenario>_<stage>.toml): the scenario from a committed best,
