@@ -16,7 +16,7 @@ import numpy as np
 from .base import Measure, RangePenalty, aggregate, check_aggregate
 from .record import contact_selected
 
-__all__ = ["JointLoad", "GroundReactionForce", "ContactForce"]
+__all__ = ["JointLoad", "GroundReactionForce", "FlightTime", "ContactForce", "longest_below"]
 
 
 @dataclass

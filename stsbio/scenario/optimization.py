@@ -51,17 +51,14 @@ def prepare_folder(scenario: Scenario, folder: Path) -> None:
     names one) into a run folder, so that it replays from the folder alone."""
     folder.mkdir(parents=True, exist_ok=True)
     sc = scenario
-    init = scenario.path(scenario["controller"]["init"])
-    if init is not None:
-        shutil.copyfile(init, folder / "init.par.tmp")
-        (folder / "init.par.tmp").replace(folder / "init.par")
-        sc = scenario.with_changes(controller={"init": "init.par"})
-    arms = scenario.path(scenario["search"]["arms_from"])
-    if arms is not None:
-        # the [search] section's other start file travels with the run as init.par does
-        shutil.copyfile(arms, folder / "arms_from.par.tmp")
-        (folder / "arms_from.par.tmp").replace(folder / "arms_from.par")
-        sc = sc.with_changes(search={"arms_from": "arms_from.par"})
+    # the start files travel with the run: (section, key, the copy's name)
+    for section, key, name in (("controller", "init", "init.par"),
+                               ("search", "arms_from", "arms_from.par")):
+        src = scenario.path(scenario[section][key])
+        if src is not None:
+            shutil.copyfile(src, folder / f"{name}.tmp")
+            (folder / f"{name}.tmp").replace(folder / name)
+            sc = sc.with_changes(**{section: {key: name}})
     model = scenario["model"]["file"]
     local = scenario.path(model)
     if local is not None and local.exists():
@@ -92,17 +89,18 @@ class _BestWriter:
             return
         key = str(folder)
         self.pending[key] = (np.array(x), generation, Path(folder))
-        if time.monotonic() - self.last.get(key, -1e9) >= self.every:
+        if self._due(key):
             self.flush(key)
+
+    def _due(self, key) -> bool:
+        return time.monotonic() - self.last.get(key, -1e9) >= self.every
 
     def tick(self, generation=None):
         """After each generation: write a best that has waited ``every`` s (a run whose last
         new best came within ``every`` s of the one before must not keep best.par stale
         until it ends)."""
-        now = time.monotonic()
-        for k in list(self.pending):
-            if now - self.last.get(k, -1e9) >= self.every:
-                self.flush(k)
+        for k in [k for k in self.pending if self._due(k)]:
+            self.flush(k)
 
     def flush(self, key=None):
         for k in ([key] if key else list(self.pending)):
