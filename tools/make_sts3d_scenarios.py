@@ -383,8 +383,13 @@ REWEIGHED_STAGES = {"AC_normal": {"clear": ("../init/AC_normal_stand_best.par",
                                             {"arms_on_legs": 20000.0}, 0.15)}}
 
 
+def reweighed(measures, weights: dict) -> list:
+    """``measures`` (scenario measure tables) with the named ones' weights replaced."""
+    return [dict(m, weight=weights.get(m.get("name"), m["weight"])) for m in measures]
+
+
 def reweighed_stage(sc, stage: str, start: str, weights: dict, sigma: float):
-    measures = [dict(m, weight=weights.get(m.get("name"), m["weight"])) for m in sc.measures]
+    measures = reweighed(sc.measures, weights)
     return sc.with_changes(name=f"{sc.name}_{stage}", measures=measures,
                            controller={"init": start, "use_init_std": False},
                            optimizer=dict(TRANSFER_OPTIMIZER, sigma=sigma))
@@ -393,14 +398,13 @@ def reweighed_stage(sc, stage: str, start: str, weights: dict, sigma: float):
 def transfer_stage(sc, key):
     """``sc`` (the condition's scenario) moved onto its TRANSFER_STAGES rise."""
     source, seats, start, search = TRANSFER_STAGES[key]
-    changes = {}
-    weights = TRANSFER_WEIGHTS.get(key, {})
-    measures = [dict(m, weight=weights.get(m.get("name"), m["weight"])) for m in sc.measures]
+    changes, added, weights = {}, [], dict(TRANSFER_WEIGHTS.get(key, {}))
     if seats is not None:
         changes = {"chair": {"seat": "normal", "seat_heights": list(seats)},
                    "pose": {"seat": "normal"}}
-        measures = [dict(m, weight=3.0) if m.get("name") == "trunk_upright" else m
-                    for m in measures] + [dict(CAPTURE_LATE), dict(FLIGHT, weight=20000.0)]
+        weights.setdefault("trunk_upright", 3.0)
+        added = [dict(CAPTURE_LATE), dict(FLIGHT, weight=20000.0)]
+    measures = reweighed(sc.measures, weights) + added
     return sc.with_changes(
         name=f"{sc.name}_from_{source}", measures=measures,
         controller={"init": start, "use_init_std": False},
@@ -446,7 +450,7 @@ def robust_stage(sc, stage: str, heights):
 
 
 def state_stage(sc, stage: str, weights: dict):
-    measures = [dict(m, weight=weights.get(m.get("name"), m["weight"])) for m in sc.measures]
+    measures = reweighed(sc.measures, weights)
     return sc.with_changes(name=f"{sc.name}_{stage}", measures=measures, controller={
         "use_init_std": True, "init": f"../init/{sc.name}_{stage}.par"})
 
