@@ -180,6 +180,32 @@ def test_contact_force_min_bw_penalizes_a_hand_off_its_rest(model):
     assert ContactForce(pairs=["armrest_r"], min_bw=0.05, max_bw=0.08).value(rec) > m.value(rec)
 
 
+def test_contact_force_peak_asks_for_one_filtered_push_not_a_spike(model):
+    """peak = true: the shortfall of the window's largest 20 Hz-filtered force below min_bw.
+    A steady 0.03 BW lean falls 0.02 short whatever its length; a 0.2 s push of 0.08 BW
+    reaches it; a one-sample contact spike of 0.5 BW (chatter, 0.5 ms) does not count as a
+    push, though its unfiltered peak would."""
+    from stsbio.measures import ContactForce
+    t = np.linspace(0, 2, 4001)
+    bw = make_rec(model, t).body_weight
+    peak = ContactForce(pairs=["armrest_r"], min_bw=0.05, max_bw=math.inf, peak=True)
+
+    def rec_of(force_bw):
+        f = np.zeros((t.size, 3))
+        f[:, 1] = force_bw * bw
+        return make_rec(model, t, contact_detail={"armrest_r.wrist_r.chair_armrest_r": f})
+    lean = np.where(t <= 1.2, 0.03, 0.0)
+    assert peak.value(rec_of(lean)) == pytest.approx(0.02, abs=2e-3)   # the filter rings
+    push = lean + np.where((t > 0.9) & (t < 1.1), 0.05, 0.0)
+    assert peak.value(rec_of(push)) == 0.0
+    spike = lean + np.where(np.arange(t.size) == 2000, 0.47, 0.0)   # 0.5 BW at t = 1 s
+    assert 0.005 < peak.value(rec_of(spike)) < 0.015
+    assert peak.force_bw(rec_of(spike)).max() == pytest.approx(0.5)   # unfiltered: a push
+    late = ContactForce(pairs=["armrest_r"], min_bw=0.05, max_bw=math.inf, peak=True,
+                        start_time=1.3)
+    assert late.value(rec_of(push)) == pytest.approx(0.05, abs=1e-3)  # window: no push
+
+
 def test_threshold_zeroes_small_values():
     m = DofRange(dof="x", weight=2.0, threshold=0.5)
     assert m.score(0.4) == 0.0 and m.score(0.6) == pytest.approx(1.2)

@@ -348,14 +348,22 @@ TIMING_STAGES = {"TP_low_r4140": {"timing": "../init/TP_low_r4140_risecapture_be
 #: the mass centre moves back from seat-off (1.08 s) on, so only the rise and stand states
 #: are searched, as the seat ladder's "risestand" stages.
 AC_ARMS = "../init/AC_normal_stand_best.par"
-#: (S, condition) -> (T, the seats (None: the scenario's), start, the [search] section:
+#: AS_low from AP_low_from_TP_run4's best ("AP"), the low-seat rise that stood (0.882 m)
+#: with no arm support at all: replayed with AS's seated arms it rose to 0.867 m and fell
+#: back onto the seat at 1.9 s, the shoulders still (+2 deg); AS_normal's arm reflexes on it
+#: (arms_from) swung them 29 deg but hit the thighs (0.33 BW) and fell too.
+#: (S, condition, T) -> (the seats (None: the scenario's), start, the [search] section:
 #: AP's arms quieted as AP_normal's were, the others' searched as AS_normal's)
-_TP_LOW = ("TP", [0.414, 0.417], "../results/TP_low/best.par")
-TRANSFER_STAGES = {("AP", "low"): _TP_LOW + ({"quiet_arms": True, "arm_std": 0.1},),
-                   ("AS", "low"): _TP_LOW + ({"arm_std": 0.1},),
-                   ("AC", "normal"): ("AS", None, "../results/AS_normal/best.par",
-                                      {"arm_std": 0.1, "arms_from": AC_ARMS,
-                                       "states": ["P2", "P3"], "std": TRUNK_STDS})}
+_LOW_SEATS = [0.414, 0.417]
+TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
+                                         {"quiet_arms": True, "arm_std": 0.1}),
+                   ("AS", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
+                                         {"arm_std": 0.1}),
+                   ("AS", "low", "AP"): (_LOW_SEATS, "../init/AP_low_from_TP_run4_best.par",
+                                         {"arm_std": 0.1}),
+                   ("AC", "normal", "AS"): (None, "../results/AS_normal/best.par",
+                                            {"arm_std": 0.1, "arms_from": AC_ARMS,
+                                             "states": ["P2", "P3"], "std": TRUNK_STDS})}
 TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: measure weights changed: AS_low_from_TP_run1 (60 generations at arms_on_legs' 300 per
 #: BW) stood by pushing 1.5 BW on the thighs, TP's strategy; a term that must reach zero
@@ -368,10 +376,36 @@ TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: 0.79 m at 1.5 s); run 4, from run 3's best, weighed them as AP_normal does again and
 #: the lowest pelvis height 3x (as riselift did): by generation 21 it stood at 0.882 m,
 #: with the hands off the armrests; run 5, from run 4's best, weighs both
-TRANSFER_WEIGHTS = {("AS", "low"): {"arms_on_legs": 3000.0},
-                    ("AP", "low"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
+TRANSFER_WEIGHTS = {("AS", "low", "TP"): {"arms_on_legs": 3000.0},
+                    ("AS", "low", "AP"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
+                                          "arm_swing_r": 1.0, "arm_swing_l": 1.0},
+                    ("AP", "low", "TP"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
                                     "hand_on_armrest_r": 30000.0,
                                     "hand_on_armrest_l": 30000.0}}
+#: refined transfers (stages/<S>_<condition>_from_<T>_<stage>.toml): the transfer stage from
+#: one of its bests, only part of the controller searched, some measures reweighed or added.
+#: AP_low_from_TP_run5's best (101 generations, none better in its last 66) failed only
+#: "stands" (the pelvis 0.877 m at 1.5 s, still rising: the rise 10-20 ms late) and "uses
+#: the hands" (0.041 BW per arm, the hands resting 0.03-0.04 BW on the armrests while
+#: seated): "push" searches the arms' seated and rise reflexes, the states' durations and
+#: the stand state (the trunk targets too), its arms no longer quieted (they are run 5's).
+#: By generation 19 it stood (0.883 m) but pushed less (0.033 BW): the time-averaged
+#: armrest terms ask for a lean all the seated while, not the peak the check reads; "peak"
+#: adds the filtered peak (ContactForce peak = true; 0.06 BW asked, 0.05 checked) from 0.9 s
+#: (the report takes it from the rise's start, 0.8 s; the hands landing on the armrests at
+#: 0 s already pass 0.06), weighed as the time-averaged terms were, which are weighed as
+#: AP_normal weighs them.
+#: (S, condition, T) -> stage -> (start, [search], sigma, weights, measures added)
+ARMREST_PEAK = {"type": "ContactForce", "min_bw": 0.06, "max_bw": float("inf"),
+                "start_time": 0.9, "stop_time": 1.6, "peak": True, "weight": 30000.0}
+_AP_PUSH_SEARCH = {"quiet_arms": False, "states": ["P3"], "arm_states": ["P1", "P2"],
+                   "parameters": ["P1.duration", "P2.duration"], "std": TRUNK_STDS}
+REFINED_TRANSFERS = {("AP", "low", "TP"): {
+    "push": ("../init/AP_low_from_TP_run5_best.par", _AP_PUSH_SEARCH, 0.2, {}, ()),
+    "peak": ("../init/AP_low_from_TP_push_best.par", _AP_PUSH_SEARCH, 0.2,
+             {"hand_on_armrest_r": 3000.0, "hand_on_armrest_l": 3000.0},
+             tuple(dict(ARMREST_PEAK, name=f"armrest_peak_{s}", pairs=[f"armrest_{s}"])
+                   for s in "rl"))}}
 
 
 #: reweighed stages (stages/<scenario>_<stage>.toml): the scenario from a committed best,
@@ -397,7 +431,8 @@ def reweighed_stage(sc, stage: str, start: str, weights: dict, sigma: float):
 
 def transfer_stage(sc, key):
     """``sc`` (the condition's scenario) moved onto its TRANSFER_STAGES rise."""
-    source, seats, start, search = TRANSFER_STAGES[key]
+    seats, start, search = TRANSFER_STAGES[key]
+    source = key[2]
     changes, added, weights = {}, [], dict(TRANSFER_WEIGHTS.get(key, {}))
     if seats is not None:
         changes = {"chair": {"seat": "normal", "seat_heights": list(seats)},
@@ -409,6 +444,16 @@ def transfer_stage(sc, key):
         name=f"{sc.name}_from_{source}", measures=measures,
         controller={"init": start, "use_init_std": False},
         search=dict(search), optimizer=TRANSFER_OPTIMIZER, **changes)
+
+
+def refined_transfer(sc, key, stage: str, start: str, search: dict, sigma: float,
+                     weights: dict, added=()):
+    moved = transfer_stage(sc, key)
+    measures = reweighed(moved.measures, weights) + [dict(m) for m in added]
+    return moved.with_changes(name=f"{moved.name}_{stage}", search=dict(search),
+                              measures=measures,
+                              controller={"init": start},
+                              optimizer=dict(TRANSFER_OPTIMIZER, sigma=sigma))
 
 
 def timing_stage(sc, stage: str, start: str):
@@ -505,8 +550,10 @@ def main() -> None:
                 write(arm_search(sc), HERE / "stages")
             for stage, args in REWEIGHED_STAGES.get(sc.name, {}).items():
                 write(reweighed_stage(sc, stage, *args), HERE / "stages")
-            if (s, c) in TRANSFER_STAGES:
-                write(transfer_stage(sc, (s, c)), HERE / "stages")
+            for key in (k for k in TRANSFER_STAGES if k[:2] == (s, c)):
+                write(transfer_stage(sc, key), HERE / "stages")
+                for stage, args in REFINED_TRANSFERS.get(key, {}).items():
+                    write(refined_transfer(sc, key, stage, *args), HERE / "stages")
             if c == "low":
                 for st in low_seat_steps(sc, s):
                     write(st, HERE / "stages")

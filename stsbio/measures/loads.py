@@ -16,7 +16,29 @@ import numpy as np
 from .base import Measure, RangePenalty, aggregate, check_aggregate
 from .record import contact_selected
 
-__all__ = ["JointLoad", "GroundReactionForce", "FlightTime", "ContactForce", "longest_below"]
+__all__ = ["JointLoad", "GroundReactionForce", "FlightTime", "ContactForce", "longest_below",
+           "force_filter", "FORCE_CUTOFF_HZ"]
+
+
+#: contact forces are low-pass filtered before their peaks and curves are taken (Hz), as
+#: force-plate and armrest recordings are: the simulated contacts chatter at 100-400 Hz
+#: (an AP hand meeting its armrest spiked 1.85 BW for a few ms, a 0.3 BW push filtered)
+FORCE_CUTOFF_HZ = 20.0
+
+
+def force_filter(t: np.ndarray, y: np.ndarray, cutoff: float = FORCE_CUTOFF_HZ) -> np.ndarray:
+    """Zero-lag 2nd-order Butterworth low-pass (applied forwards and backwards) of a force
+    magnitude sampled on the uniform grid ``t``, kept >= 0 (the filter rings slightly below
+    zero where a contact lets go); returned unchanged when too short to filter."""
+    from scipy.signal import butter, filtfilt
+    y = np.nan_to_num(np.asarray(y, dtype=float))
+    if t.size < 16:
+        return y
+    fs = 1.0 / float(np.median(np.diff(t)))
+    if cutoff >= fs / 2:
+        return y
+    b, a = butter(2, cutoff / (fs / 2))
+    return np.maximum(filtfilt(b, a, y, padlen=min(3 * max(len(a), len(b)), t.size - 1)), 0.0)
 
 
 @dataclass
@@ -126,7 +148,11 @@ class ContactForce(Measure):
     ``exclude``: environment geometries whose contacts do not count (``torso``: crossed arms
     resting on the chest).  ``max_bw`` for AC and AS, whose forearms must not lean on the
     thighs; ``min_bw`` for AP, whose hands must stay on the armrests (with ``max_bw = inf``,
-    the force is unbounded above)."""
+    the force is unbounded above).  ``peak = true``: the range penalty of the window's
+    largest force, low-pass filtered first (:func:`force_filter`, as the study report takes
+    its peaks): a push-off that must reach ``min_bw`` once, where the time-average asks for
+    it throughout (AP_low_from_TP_run5 leaned 0.03-0.04 BW on the armrests all the seated
+    while, and its filtered peak stayed 0.041 BW)."""
 
     pairs: tuple = ()
     exclude: tuple = ()
@@ -135,6 +161,7 @@ class ContactForce(Measure):
     abs_penalty: float = 1.0
     squared_penalty: float = 0.0
     aggregate: str = "mean"
+    peak: bool = False
 
     kind = "ContactForce"
 
@@ -160,5 +187,8 @@ class ContactForce(Measure):
         w = self._window(rec)
         pen = RangePenalty(min=self.min_bw, max=self.max_bw, abs_penalty=self.abs_penalty,
                            squared_penalty=self.squared_penalty)
+        if self.peak:
+            f = force_filter(rec.t, self.force_bw(rec))[w]
+            return float(pen(np.array([f.max()]))[0]) if f.size else 0.0
         return aggregate(rec.t[w], pen(self.force_bw(rec)[w]), self.aggregate)
 

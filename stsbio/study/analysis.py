@@ -40,6 +40,7 @@ from typing import Optional
 import numpy as np
 import pandas as pd
 
+from ..measures.loads import FORCE_CUTOFF_HZ, force_filter
 from ..measures.record import contact_selected
 from ..timenorm import RiseEvents, detect_rises, percent_grid, time_normalize
 
@@ -97,27 +98,6 @@ def _contact_sum(tr, prefixes, exclude_env=()) -> np.ndarray:
         if contact_selected(name, prefixes, exclude_env):
             out += tr.get([f"{name}.force_{x}" for x in "xyz"])
     return out
-
-
-#: contact forces are low-pass filtered before their peaks and curves are taken (Hz), as
-#: force-plate and armrest recordings are: the simulated contacts chatter at 100-400 Hz
-#: (an AP hand meeting its armrest spiked 1.85 BW for a few ms, a 0.3 BW push filtered)
-FORCE_CUTOFF_HZ = 20.0
-
-
-def force_filter(t: np.ndarray, y: np.ndarray, cutoff: float = FORCE_CUTOFF_HZ) -> np.ndarray:
-    """Zero-lag 2nd-order Butterworth low-pass (applied forwards and backwards) of a force
-    magnitude sampled on the uniform grid ``t``, kept >= 0 (the filter rings slightly below
-    zero where a contact lets go); returned unchanged when too short to filter."""
-    from scipy.signal import butter, filtfilt
-    y = np.nan_to_num(np.asarray(y, dtype=float))
-    if t.size < 16:
-        return y
-    fs = 1.0 / float(np.median(np.diff(t)))
-    if cutoff >= fs / 2:
-        return y
-    b, a = butter(2, cutoff / (fs / 2))
-    return np.maximum(filtfilt(b, a, y, padlen=min(3 * max(len(a), len(b)), t.size - 1)), 0.0)
 
 
 def push_off_forces(tr) -> dict:
