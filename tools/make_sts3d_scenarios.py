@@ -412,9 +412,16 @@ REFINED_TRANSFERS = {("AP", "low", "TP"): {
 #: every parameter searched (template stds), some measures weighed so that what must reach
 #: zero dominates.  AC's curriculum best (AC_normal_stand_run1) passes every check but AC's
 #: "does not push off": its forearms rest 0.12 and 0.08 BW on the thighs through the lean
-#: (arms_on_legs 276 of its 654 at 2000 per BW).  scenario -> stage -> (start, weights, sigma)
-REWEIGHED_STAGES = {"AC_normal": {"clear": ("../init/AC_normal_stand_best.par",
-                                            {"arms_on_legs": 20000.0}, 0.15)}}
+#: (arms_on_legs 276 of its 654 at 2000 per BW).  "clear" (every parameter, 100
+#: generations) cut that only to 0.104 BW: its humeri rotate 14 deg out of the crossed pose
+#: through the lean, and held at their seated rotation the forearms clear the thighs by
+#: 17-36 mm (tools/arm_thigh_clearance.py); the arm pre-activations' template std is 0.01,
+#: so "hold" searches the arm muscles alone (every state), std 0.1 as the transfers do.
+#: scenario -> stage -> (start, weights, sigma, the [search] section)
+REWEIGHED_STAGES = {"AC_normal": {
+    "clear": ("../init/AC_normal_stand_best.par", {"arms_on_legs": 20000.0}, 0.15, {}),
+    "hold": ("../init/AC_normal_clear_best.par", {"arms_on_legs": 20000.0}, 0.3,
+             {"arm_states": ["P1", "P2", "P3"], "arm_std": 0.1})}}
 
 
 def reweighed(measures, weights: dict) -> list:
@@ -422,9 +429,9 @@ def reweighed(measures, weights: dict) -> list:
     return [dict(m, weight=weights.get(m.get("name"), m["weight"])) for m in measures]
 
 
-def reweighed_stage(sc, stage: str, start: str, weights: dict, sigma: float):
+def reweighed_stage(sc, stage: str, start: str, weights: dict, sigma: float, search: dict):
     measures = reweighed(sc.measures, weights)
-    return sc.with_changes(name=f"{sc.name}_{stage}", measures=measures,
+    return sc.with_changes(name=f"{sc.name}_{stage}", measures=measures, search=dict(search),
                            controller={"init": start, "use_init_std": False},
                            optimizer=dict(TRANSFER_OPTIMIZER, sigma=sigma))
 
