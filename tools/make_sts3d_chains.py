@@ -19,7 +19,7 @@ Not bit-identical reruns: some runs were resumed with a changed scenario (a meas
 mid-run) or stopped by hand, and the roots came from curricula that are not declared here
 (curriculum/runs/README.md): TP_normal's and AS_normal's starts from the AC and AS
 curricula, TP_low's from the seat-robust ladder (TP_normal's solution lowered to 0.414 m step by
-step, sessions 10-11).
+step, sessions 10-11); AP_low's root is TP_low's solution.
 """
 from __future__ import annotations
 
@@ -91,6 +91,16 @@ CHAINS = {
         Step("curriculum/runs/TP_low_r4140_ground_run1", 172, "init/TP_low_r4140_ground_best.par",
              {"states": ["P2", "P3"], "std": TRUNK}, True),
         Step("results/TP_low", 100, "results/TP_low/best.par"))),   # ground2
+    # AP from TP_low's rise (the strategy transfer, tools/make_sts3d_scenarios.py
+    # TRANSFER_STAGES); run 1 (the forearms on the thighs) was a dead end, run 2 restarted
+    "AP_low": ("results/TP_low/best.par", (
+        Step("curriculum/runs/AP_low_from_TP_run2", 85, "init/AP_low_from_TP_run2_best.par"),
+        Step("curriculum/runs/AP_low_from_TP_run3", 47, "init/AP_low_from_TP_run3_best.par"),
+        Step("curriculum/runs/AP_low_from_TP_run4", 30, "init/AP_low_from_TP_run4_best.par"),
+        Step("curriculum/runs/AP_low_from_TP_run5", 101, "init/AP_low_from_TP_run5_best.par"),
+        Step("curriculum/runs/AP_low_from_TP_push_run1", 35,
+             "init/AP_low_from_TP_push_best.par"),
+        Step("results/AP_low", 80, "results/AP_low/best.par"))),   # peak
 }
 
 
