@@ -415,12 +415,13 @@ REFINED_TRANSFERS = {("AP", "low", "TP"): {
 #: (arms_on_legs 276 of its 654 at 2000 per BW).  "clear" (every parameter, 100
 #: generations) cut that only to 0.104 BW: its humeri rotate 14 deg out of the crossed pose
 #: through the lean, and held at their seated rotation the forearms clear the thighs by
-#: 17-36 mm (tools/arm_thigh_clearance.py); the arm pre-activations' template std is 0.01,
-#: so "hold" searches the arm muscles alone (every state), std 0.1 as the transfers do.
+#: 17-36 mm (tools/arm_thigh_clearance.py), and it ends leaning 31 deg, its arms 15 deg off
+#: the crossed pose; the arm pre-activations' template std is 0.01, so "hold" searches the
+#: arm muscles alone (every state), std 0.1 as the transfers do, from the curriculum's best.
 #: scenario -> stage -> (start, weights, sigma, the [search] section)
 REWEIGHED_STAGES = {"AC_normal": {
     "clear": ("../init/AC_normal_stand_best.par", {"arms_on_legs": 20000.0}, 0.15, {}),
-    "hold": ("../init/AC_normal_clear_best.par", {"arms_on_legs": 20000.0}, 0.3,
+    "hold": ("../init/AC_normal_stand_best.par", {"arms_on_legs": 20000.0}, 0.3,
              {"arm_states": ["P1", "P2", "P3"], "arm_std": 0.1})}}
 
 
