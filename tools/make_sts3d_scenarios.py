@@ -375,7 +375,10 @@ TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: generation 29 it stood from both seats, pushing 0.25 BW per armrest, with the pelvis
 #: 0.79 m at 1.5 s); run 4, from run 3's best, weighed them as AP_normal does again and
 #: the lowest pelvis height 3x (as riselift did): by generation 21 it stood at 0.882 m,
-#: with the hands off the armrests; run 5, from run 4's best, weighs both
+#: with the hands off the armrests; run 5, from run 4's best, weighs both.  AS from AP's
+#: run 4 (no arm support): the lowest pelvis height as run 4 weighed it, the arm swing
+#: (squared shortfall below 40 deg, deg^2) 5x AS_normal's 0.2, so that still arms (3900
+#: deg^2, 3900 per arm and seat) cost about what a fall does
 TRANSFER_WEIGHTS = {("AS", "low", "TP"): {"arms_on_legs": 3000.0},
                     ("AS", "low", "AP"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
                                           "arm_swing_r": 1.0, "arm_swing_l": 1.0},
