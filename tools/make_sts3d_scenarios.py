@@ -398,6 +398,9 @@ TRANSFER_WEIGHTS = {("AS", "low", "TP"): {"arms_on_legs": 3000.0},
 #: (the report takes it from the rise's start, 0.8 s; the hands landing on the armrests at
 #: 0 s already pass 0.06), weighed as the time-averaged terms were, which are weighed as
 #: AP_normal weighs them.
+#: AS_low_from_AP_run1's best (247 generations, none better in its last 70) swings the
+#: arms 26 deg and stands, but the pelvis is 0.864 m after 1.5 s: "stand" searches the rise
+#: and stand states, the state durations and the trunk targets, the height weighed 3x.
 #: (S, condition, T) -> stage -> (start, [search], sigma, weights, measures added)
 ARMREST_PEAK = {"type": "ContactForce", "min_bw": 0.06, "max_bw": float("inf"),
                 "start_time": 0.9, "stop_time": 1.6, "peak": True, "weight": 30000.0}
@@ -408,7 +411,11 @@ REFINED_TRANSFERS = {("AP", "low", "TP"): {
     "peak": ("../init/AP_low_from_TP_push_best.par", _AP_PUSH_SEARCH, 0.2,
              {"hand_on_armrest_r": 3000.0, "hand_on_armrest_l": 3000.0},
              tuple(dict(ARMREST_PEAK, name=f"armrest_peak_{s}", pairs=[f"armrest_{s}"])
-                   for s in "rl"))}}
+                   for s in "rl"))},
+    ("AS", "low", "AP"): {"stand": (
+        "../init/AS_low_from_AP_run1_best.par",
+        {"states": ["P2", "P3"], "parameters": ["P1.duration", "P2.duration"],
+         "std": TRUNK_STDS, "arm_std": 0.1}, 0.2, {"stands_through": 27000.0}, ())}}
 
 
 #: reweighed stages (stages/<scenario>_<stage>.toml): the scenario from a committed best,
