@@ -401,7 +401,14 @@ TRANSFER_WEIGHTS = {("AS", "low", "TP"): {"arms_on_legs": 3000.0},
 #: AS_low_from_AP_run1's best (247 generations, none better in its last 70) swings the
 #: arms 26 deg and stands, but the pelvis is 0.864 m after 1.5 s: "stand" searches the rise
 #: and stand states, the state durations and the trunk targets, the height weighed 3x.
+#: By generation 5 it stood (0.89 m), by 31 passed every check but "flexes the shoulders"
+#: (+5 deg from the rise's start): its arms swing to 40 deg while still seated (0-0.7 s,
+#: the seated state) and the check reads the gain from the movement's onset (0.68 s); the
+#: swing term (at least 40 deg from 0.6 s) is met by a swing made before it.  "swing" asks
+#: the arms to stay below 15 deg until 0.7 s as well, searching the seated state's arm
+#: muscles with the rise and stand states.
 #: (S, condition, T) -> stage -> (start, [search], sigma, weights, measures added)
+ARM_STILL = {"type": "DofRange", "max_deg": 15.0, "stop_time": 0.7, "weight": 3.0}
 ARMREST_PEAK = {"type": "ContactForce", "min_bw": 0.06, "max_bw": float("inf"),
                 "start_time": 0.9, "stop_time": 1.6, "peak": True, "weight": 30000.0}
 _AP_PUSH_SEARCH = {"quiet_arms": False, "states": ["P3"], "arm_states": ["P1", "P2"],
@@ -415,7 +422,13 @@ REFINED_TRANSFERS = {("AP", "low", "TP"): {
     ("AS", "low", "AP"): {"stand": (
         "../init/AS_low_from_AP_run1_best.par",
         {"states": ["P2", "P3"], "parameters": ["P1.duration", "P2.duration"],
-         "std": TRUNK_STDS, "arm_std": 0.1}, 0.2, {"stands_through": 27000.0}, ())}}
+         "std": TRUNK_STDS, "arm_std": 0.1}, 0.2, {"stands_through": 27000.0}, ()),
+    "swing": (
+        "../init/AS_low_from_AP_stand_best.par",
+        {"states": ["P2", "P3"], "arm_states": ["P1"],
+         "parameters": ["P1.duration", "P2.duration"], "std": TRUNK_STDS, "arm_std": 0.1},
+        0.2, {"stands_through": 27000.0},
+        tuple(dict(ARM_STILL, name=f"arm_still_{s}", dof=f"arm_flex_{s}") for s in "rl"))}}
 
 
 #: reweighed stages (stages/<scenario>_<stage>.toml): the scenario from a committed best,
