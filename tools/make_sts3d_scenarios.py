@@ -406,9 +406,15 @@ TRANSFER_WEIGHTS = {("AS", "low", "TP"): {"arms_on_legs": 3000.0},
 #: the seated state) and the check reads the gain from the movement's onset (0.68 s); the
 #: swing term (at least 40 deg from 0.6 s) is met by a swing made before it.  "swing" asks
 #: the arms to stay below 15 deg until 0.7 s as well, searching the seated state's arm
-#: muscles with the rise and stand states.
+#: muscles with the rise and stand states: by generation 2 every candidate fell (the seated
+#: swing is what moves the mass centre forward over the feet; lowering the seated state's
+#: DEL1 and CORB pre-activations by 0.03 alone fell at 2.2 s).  "lift" instead asks the
+#: arms for more during the rise, at least 55 deg from 1.1 to 1.4 s (40 at its start),
+#: searching the stand stage's states.
 #: (S, condition, T) -> stage -> (start, [search], sigma, weights, measures added)
 ARM_STILL = {"type": "DofRange", "max_deg": 15.0, "stop_time": 0.7, "weight": 3.0}
+ARM_LIFT = {"type": "DofRange", "min_deg": 55.0, "start_time": 1.1, "stop_time": 1.4,
+            "weight": 3.0}
 ARMREST_PEAK = {"type": "ContactForce", "min_bw": 0.06, "max_bw": float("inf"),
                 "start_time": 0.9, "stop_time": 1.6, "peak": True, "weight": 30000.0}
 _AP_PUSH_SEARCH = {"quiet_arms": False, "states": ["P3"], "arm_states": ["P1", "P2"],
@@ -428,7 +434,12 @@ REFINED_TRANSFERS = {("AP", "low", "TP"): {
         {"states": ["P2", "P3"], "arm_states": ["P1"],
          "parameters": ["P1.duration", "P2.duration"], "std": TRUNK_STDS, "arm_std": 0.1},
         0.2, {"stands_through": 27000.0},
-        tuple(dict(ARM_STILL, name=f"arm_still_{s}", dof=f"arm_flex_{s}") for s in "rl"))}}
+        tuple(dict(ARM_STILL, name=f"arm_still_{s}", dof=f"arm_flex_{s}") for s in "rl")),
+    "lift": (
+        "../init/AS_low_from_AP_stand_best.par",
+        {"states": ["P2", "P3"], "parameters": ["P1.duration", "P2.duration"],
+         "std": TRUNK_STDS, "arm_std": 0.1}, 0.2, {"stands_through": 27000.0},
+        tuple(dict(ARM_LIFT, name=f"arm_lift_{s}", dof=f"arm_flex_{s}") for s in "rl"))}}
 
 
 #: reweighed stages (stages/<scenario>_<stage>.toml): the scenario from a committed best,
