@@ -19,7 +19,7 @@ Not bit-identical reruns: some runs were resumed with a changed scenario (a meas
 mid-run) or stopped by hand, and the roots came from curricula that are not declared here
 (curriculum/runs/README.md): TP_normal's and AS_normal's starts from the AC and AS
 curricula, TP_low's from the seat-robust ladder (TP_normal's solution lowered to 0.414 m step by
-step, sessions 10-11); AP_low's root is TP_low's solution.
+step, sessions 10-11); AP_low's root is TP_low's solution, AS_low's a step of AP_low's chain.
 """
 from __future__ import annotations
 
@@ -101,6 +101,13 @@ CHAINS = {
         Step("curriculum/runs/AP_low_from_TP_push_run1", 35,
              "init/AP_low_from_TP_push_best.par"),
         Step("results/AP_low", 80, "results/AP_low/best.par"))),   # peak
+    # AS from AP_low's run 4 (a low-seat rise with no arm support; run 1 resumed twice)
+    "AS_low": ("init/AP_low_from_TP_run4_best.par", (
+        Step("curriculum/runs/AS_low_from_AP_run1", 247, "init/AS_low_from_AP_run1_best.par"),
+        Step("curriculum/runs/AS_low_from_AP_stand_run1", 33,
+             "init/AS_low_from_AP_stand_best.par"),
+        Step("curriculum/runs/AS_low_from_AP_lift_run1", 60, "init/AS_low_from_AP_lift_best.par"),
+        Step("results/AS_low", 30, "results/AS_low/best.par"))),   # upright
 }
 
 

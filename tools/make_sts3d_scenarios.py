@@ -410,7 +410,9 @@ TRANSFER_WEIGHTS = {("AS", "low", "TP"): {"arms_on_legs": 3000.0},
 #: swing is what moves the mass centre forward over the feet; lowering the seated state's
 #: DEL1 and CORB pre-activations by 0.03 alone fell at 2.2 s).  "lift" instead asks the
 #: arms for more during the rise, at least 55 deg from 1.1 to 1.4 s (40 at its start),
-#: searching the stand stage's states.
+#: searching the stand stage's states.  Its best (60 generations) passes every check but
+#: "stands upright" (-30.x deg at 3 s, 30 allowed): "upright" searches the stand state
+#: alone with the trunk's end posture weighed 10x.
 #: (S, condition, T) -> stage -> (start, [search], sigma, weights, measures added)
 ARM_STILL = {"type": "DofRange", "max_deg": 15.0, "stop_time": 0.7, "weight": 3.0}
 ARM_LIFT = {"type": "DofRange", "min_deg": 55.0, "start_time": 1.1, "stop_time": 1.4,
@@ -439,6 +441,10 @@ REFINED_TRANSFERS = {("AP", "low", "TP"): {
         "../init/AS_low_from_AP_stand_best.par",
         {"states": ["P2", "P3"], "parameters": ["P1.duration", "P2.duration"],
          "std": TRUNK_STDS, "arm_std": 0.1}, 0.2, {"stands_through": 27000.0},
+        tuple(dict(ARM_LIFT, name=f"arm_lift_{s}", dof=f"arm_flex_{s}") for s in "rl")),
+    "upright": (
+        "../init/AS_low_from_AP_lift_best.par", {"states": ["P3"], "std": TRUNK_STDS}, 0.2,
+        {"stands_through": 27000.0, "trunk_upright": 30.0},
         tuple(dict(ARM_LIFT, name=f"arm_lift_{s}", dof=f"arm_flex_{s}") for s in "rl"))}}
 
 
