@@ -414,38 +414,34 @@ TRANSFER_WEIGHTS = {("AS", "low", "TP"): {"arms_on_legs": 3000.0},
 #: "stands upright" (-30.x deg at 3 s, 30 allowed): "upright" searches the stand state
 #: alone with the trunk's end posture weighed 10x.
 #: (S, condition, T) -> stage -> (start, [search], sigma, weights, measures added)
-ARM_STILL = {"type": "DofRange", "max_deg": 15.0, "stop_time": 0.7, "weight": 3.0}
-ARM_LIFT = {"type": "DofRange", "min_deg": 55.0, "start_time": 1.1, "stop_time": 1.4,
-            "weight": 3.0}
-ARMREST_PEAK = {"type": "ContactForce", "min_bw": 0.06, "max_bw": float("inf"),
-                "start_time": 0.9, "stop_time": 1.6, "peak": True, "weight": 30000.0}
+#: the measures added, one per arm (name_r, name_l)
+ARM_STILL = tuple({"type": "DofRange", "name": f"arm_still_{s}", "dof": f"arm_flex_{s}",
+                   "max_deg": 15.0, "stop_time": 0.7, "weight": 3.0} for s in "rl")
+ARM_LIFT = tuple({"type": "DofRange", "name": f"arm_lift_{s}", "dof": f"arm_flex_{s}",
+                  "min_deg": 55.0, "start_time": 1.1, "stop_time": 1.4, "weight": 3.0}
+                 for s in "rl")
+ARMREST_PEAK = tuple({"type": "ContactForce", "name": f"armrest_peak_{s}",
+                      "pairs": [f"armrest_{s}"], "min_bw": 0.06, "max_bw": float("inf"),
+                      "start_time": 0.9, "stop_time": 1.6, "peak": True, "weight": 30000.0}
+                     for s in "rl")
+_DURATIONS = ["P1.duration", "P2.duration"]
 _AP_PUSH_SEARCH = {"quiet_arms": False, "states": ["P3"], "arm_states": ["P1", "P2"],
-                   "parameters": ["P1.duration", "P2.duration"], "std": TRUNK_STDS}
+                   "parameters": _DURATIONS, "std": TRUNK_STDS}
+_AS_RISE_SEARCH = {"states": ["P2", "P3"], "parameters": _DURATIONS, "std": TRUNK_STDS,
+                   "arm_std": 0.1}
+_AS_HEIGHT = {"stands_through": 27000.0}
 REFINED_TRANSFERS = {("AP", "low", "TP"): {
     "push": ("../init/AP_low_from_TP_run5_best.par", _AP_PUSH_SEARCH, 0.2, {}, ()),
     "peak": ("../init/AP_low_from_TP_push_best.par", _AP_PUSH_SEARCH, 0.2,
-             {"hand_on_armrest_r": 3000.0, "hand_on_armrest_l": 3000.0},
-             tuple(dict(ARMREST_PEAK, name=f"armrest_peak_{s}", pairs=[f"armrest_{s}"])
-                   for s in "rl"))},
-    ("AS", "low", "AP"): {"stand": (
-        "../init/AS_low_from_AP_run1_best.par",
-        {"states": ["P2", "P3"], "parameters": ["P1.duration", "P2.duration"],
-         "std": TRUNK_STDS, "arm_std": 0.1}, 0.2, {"stands_through": 27000.0}, ()),
-    "swing": (
-        "../init/AS_low_from_AP_stand_best.par",
-        {"states": ["P2", "P3"], "arm_states": ["P1"],
-         "parameters": ["P1.duration", "P2.duration"], "std": TRUNK_STDS, "arm_std": 0.1},
-        0.2, {"stands_through": 27000.0},
-        tuple(dict(ARM_STILL, name=f"arm_still_{s}", dof=f"arm_flex_{s}") for s in "rl")),
-    "lift": (
-        "../init/AS_low_from_AP_stand_best.par",
-        {"states": ["P2", "P3"], "parameters": ["P1.duration", "P2.duration"],
-         "std": TRUNK_STDS, "arm_std": 0.1}, 0.2, {"stands_through": 27000.0},
-        tuple(dict(ARM_LIFT, name=f"arm_lift_{s}", dof=f"arm_flex_{s}") for s in "rl")),
-    "upright": (
-        "../init/AS_low_from_AP_lift_best.par", {"states": ["P3"], "std": TRUNK_STDS}, 0.2,
-        {"stands_through": 27000.0, "trunk_upright": 30.0},
-        tuple(dict(ARM_LIFT, name=f"arm_lift_{s}", dof=f"arm_flex_{s}") for s in "rl"))}}
+             {"hand_on_armrest_r": 3000.0, "hand_on_armrest_l": 3000.0}, ARMREST_PEAK)},
+    ("AS", "low", "AP"): {
+    "stand": ("../init/AS_low_from_AP_run1_best.par", _AS_RISE_SEARCH, 0.2, _AS_HEIGHT, ()),
+    "swing": ("../init/AS_low_from_AP_stand_best.par",
+              dict(_AS_RISE_SEARCH, arm_states=["P1"]), 0.2, _AS_HEIGHT, ARM_STILL),
+    "lift": ("../init/AS_low_from_AP_stand_best.par", _AS_RISE_SEARCH, 0.2, _AS_HEIGHT,
+             ARM_LIFT),
+    "upright": ("../init/AS_low_from_AP_lift_best.par", {"states": ["P3"], "std": TRUNK_STDS},
+                0.2, dict(_AS_HEIGHT, trunk_upright=30.0), ARM_LIFT)}}
 
 
 #: reweighed stages (stages/<scenario>_<stage>.toml): the scenario from a committed best,
