@@ -27,7 +27,7 @@ from typing import Optional, Sequence, Union
 
 import numpy as np
 
-from ..atomic import atomic_write_text
+from ..atomic import atomic_path, atomic_write_text
 from .objective import SimulationObjective
 from .spec import Scenario
 
@@ -56,8 +56,8 @@ def prepare_folder(scenario: Scenario, folder: Path) -> None:
                                ("search", "arms_from", "arms_from.par")):
         src = scenario.path(scenario[section][key])
         if src is not None:
-            shutil.copyfile(src, folder / f"{name}.tmp")
-            (folder / f"{name}.tmp").replace(folder / name)
+            with atomic_path(folder / name) as tmp:
+                shutil.copyfile(src, tmp)
             sc = sc.with_changes(**{section: {key: name}})
     model = scenario["model"]["file"]
     local = scenario.path(model)

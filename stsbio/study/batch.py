@@ -21,7 +21,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Callable, Optional
 
-from ..atomic import atomic_write_text
+from ..atomic import atomic_path, atomic_write_text
 from .definition import StudyError
 
 __all__ = ["optimize_study", "fresh_copy"]
@@ -136,6 +136,6 @@ def _promote_best(folder: Path, runs: int) -> None:
     from .replay import find_solution
     sol = find_solution(folder)
     if sol is not None and sol.folder != folder:
-        shutil.copyfile(sol.par, folder / "best.par.tmp")
-        (folder / "best.par.tmp").replace(folder / "best.par")
+        with atomic_path(folder / "best.par") as tmp:
+            shutil.copyfile(sol.par, tmp)
 
