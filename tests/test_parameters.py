@@ -146,3 +146,19 @@ def test_apply_init_takes_values_and_clips_to_bounds(tmp_path):
     assert template["a"] == 0.35 and template.mean[0] == 0.3 and template.std[0] == 0.01
     assert template["b"] == 1.0 and template.mean[1] == 1.0      # clipped into <-1,1>
     assert template["c"] == 3.0 and template.std[2] == 0.0      # constants stay constant
+
+
+def test_split_sides_starts_both_sides_from_the_shared_parameter():
+    from stsbio.control.parameters import split_sides
+    sym = ParameterSet(["P1.DEL1.C0", "P1.DEL1-PECM1.KL", "P1.VAS.C0"], [0.2, -0.1, 0.3],
+                       [0.01, 0.1, 0.02], [-1, -10, -1], [1, 10, 1], value=[0.25, -0.15, 0.35])
+    names = ["P1.DEL1_r.C0", "P1.DEL1_l.C0", "P1.DEL1_r-PECM1_r.KL", "P1.VAS.C0",
+             "P1.TRIL_r.C0"]
+    out = split_sides(sym, names)
+    assert out["P1.DEL1_r.C0"] == out["P1.DEL1_l.C0"] == 0.25
+    assert out["P1.DEL1_r-PECM1_r.KL"] == -0.15
+    i = out.index("P1.DEL1_l.C0")
+    assert (out.mean[i], out.std[i], out.min[i], out.max[i]) == (0.2, 0.01, -1, 1)
+    assert "P1.TRIL_r.C0" not in out          # no shared parameter to start it from
+    assert out.names[:3] == sym.names and out["P1.VAS.C0"] == 0.35
+    assert split_sides(sym, ["P1.VAS.C0"]) is sym

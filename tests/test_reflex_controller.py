@@ -249,6 +249,19 @@ def test_symmetric_mode_shares_parameters_between_sides():
     assert exc.tolist() == pytest.approx([0.4, 0.6, 0.4, 0.6])
 
 
+def test_per_side_limbs_keep_the_arms_per_side_and_share_the_legs():
+    lay = ControllerLayout(["VAS_r", "VAS_l", "DEL1_r", "DEL1_l", "PECM1_r", "PECM1_l"],
+                           ["pelvis_tilt"], per_side_limbs=("upper",))
+    names = set(ReflexController.parameter_template(lay).names)
+    assert {"P1.VAS.C0", "P1.DEL1_r.C0", "P1.DEL1_l.C0", "P1.DEL1_r-PECM1_r.KL",
+            "P1.PECM1_l-DEL1_l.KL"} <= names
+    assert not any(n.startswith(("P1.VAS_r", "P1.DEL1.", "P1.DEL1-")) for n in names)
+    ctrl = ReflexController(lay, zero_params(lay, P1__VAS__C0=0.4, P1__DEL1_r__C0=0.2,
+                                             P1__DEL1_l__C0=0.7))
+    exc, _ = ctrl.update(0.0, *Sensors(lay).args())
+    assert exc.tolist() == pytest.approx([0.4, 0.4, 0.2, 0.7, 0.01, 0.01])
+
+
 def test_missing_parameter_raises_key_error_naming_it():
     lay = ControllerLayout(["VAS_r", "HAM_r"], ["pelvis_tilt"], symmetric=False)
     p = zero_params(lay)
@@ -324,6 +337,8 @@ def test_describe_lists_delays():
     (dict(muscles=["VAS_r", "VAS_r"]), "duplicate"),
     (dict(nonnegative=("X",)), "nonnegative"),
     (dict(priors={"KL": "~1"}), "priors"),
+    (dict(per_side_limbs=("arms",)), "per_side_limbs"),
+    (dict(per_side_limbs=("upper",), symmetric=False), "needs symmetric"),
 ])
 def test_layout_validation(kwargs, match):
     args = dict(muscles=["VAS_r"], dof_names=["pelvis_tilt"])

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from scenario_cases import write_short_scenario
+from stsbio.control.search_space import ARM_PARAMETER
 from stsbio.scenario import (ScenarioError, SimulationObjective, from_dict, load_scenario,
                              optimize_scenario)
 
@@ -256,3 +257,25 @@ def test_bad_seat_heights_are_refused(tmp_path, chair, match):
                  "[[measures]]\ntype='Survival'\n")
     with pytest.raises(ScenarioError, match=rf"s\.toml: \[chair\] .*{match}"):
         load_scenario(p)
+
+
+def test_per_side_arms_started_from_a_symmetric_par_repeat_its_motion():
+    """AC_normal_sided's arm muscles have per-side parameters, started from a symmetric
+    controller's .par: until the search moves them, both sides hold the shared values, so
+    the motion is the symmetric controller's, sample for sample."""
+    sided = load_scenario(REPO / "studies" / "sts3d" / "stages" / "AC_normal_sided.toml")
+    sided = sided.with_changes(simulation={"duration": 0.6})
+    shared = sided.with_changes(controller={"per_side_limbs": []})
+    runs = []
+    for sc in (sided, shared):
+        obj = SimulationObjective(sc)
+        t = obj.template
+        runs.append((t, obj.evaluate({n: t[n] for n in t.names}, keep_trajectory=True)))
+    (ts, es), (tp, ep) = runs
+    assert "P2.DEL1_r.C0" in ts and "P2.DEL1_l.C0" in ts and "P2.DEL1.C0" in tp
+    assert "P2.VAS.C0" in ts and "P2.VAS_r.C0" not in ts
+    assert ts["P2.DEL1_r.C0"] == ts["P2.DEL1_l.C0"] == tp["P2.DEL1.C0"]
+    arm = [n for n in tp.names if tp.spec(n).is_free and ARM_PARAMETER.match(n)]
+    assert arm and ts.n_free == tp.n_free + len(arm)       # each searched arm one twice
+    assert es.fitness == ep.fitness
+    np.testing.assert_array_equal(es.record.q, ep.record.q)

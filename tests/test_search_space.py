@@ -149,3 +149,15 @@ def test_a_run_folder_carries_its_arms_from_file(tmp_path):
     ran = load_scenario(tmp_path / "scenario.toml")
     assert ran["search"]["arms_from"] == "arms_from.par"
     np.testing.assert_array_equal(build(ran).template.value, build(sc).template.value)
+
+
+@pytest.mark.parametrize("name, arm", [
+    ("P1.DEL1.C0", True), ("P1.DEL1_r.C0", True), ("P2.TRIL_l-BICL_l.KL", True),
+    ("P3.PECM1-pelvis_tilt.KP", True), ("P1.VAS.C0", False), ("P1.VAS_r.C0", False),
+    ("P1.GMAX_r-ILIAC_r.KL", False), ("P1.DEL1x.C0", False)])
+def test_arm_parameters_are_found_with_or_without_a_side(name, arm):
+    """Per-side arms (``per_side_limbs``) name their parameters ``P1.DEL1_r.C0``."""
+    assert bool(ARM_PARAMETER.match(name)) is arm
+    from stsbio.control.search_space import ARM_C0, ARM_GAIN
+    assert bool(ARM_C0.match(name)) is (arm and name.endswith(".C0"))
+    assert bool(ARM_GAIN.match(name)) is (arm and "-" in name)

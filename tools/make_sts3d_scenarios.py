@@ -454,22 +454,40 @@ REFINED_TRANSFERS = {("AP", "low", "TP"): {
 #: 17-36 mm (tools/arm_thigh_clearance.py), and it ends leaning 31 deg, its arms 15 deg off
 #: the crossed pose; the arm pre-activations' template std is 0.01, so "hold" searches the
 #: arm muscles alone (every state), std 0.1 as the transfers do, from the curriculum's best.
-#: scenario -> stage -> (start, weights, sigma, the [search] section)
+#: "hold" left the left forearm off its thigh (0.000 BW) and the right one on (0.098 BW):
+#: one set of arm parameters holds two different postures (the right forearm crosses over
+#: the left), and its humerus rotates 8 deg outwards through the lean while the left one
+#: turns inwards to its 90 deg limit.  "sided" gives the arm muscles per-side parameters
+#: ([controller] per_side_limbs; the legs and trunk stay symmetric), both sides starting
+#: from the curriculum's best, and charges each arm's contact with the legs on its own.
+#: scenario -> stage -> (start, weights, sigma, the [search] section[, controller keys,
+#: added measures]); a weight of None drops the measure
+ARM_ON_LEGS = tuple({"type": "ContactForce", "name": f"arm_on_legs_{s}",
+                     "pairs": [f"arm_body_{s}"], "exclude": ["torso"], "max_bw": 0.01,
+                     "aggregate": "max", "weight": 20000.0} for s in "rl")
 REWEIGHED_STAGES = {"AC_normal": {
     "clear": ("../init/AC_normal_stand_best.par", {"arms_on_legs": 20000.0}, 0.15, {}),
     "hold": ("../init/AC_normal_stand_best.par", {"arms_on_legs": 20000.0}, 0.3,
-             {"arm_states": ["P1", "P2", "P3"], "arm_std": 0.1})}}
+             {"arm_states": ["P1", "P2", "P3"], "arm_std": 0.1}),
+    "sided": ("../init/AC_normal_stand_best.par",
+              {"arms_on_legs": None, "stands_through": 9000.0}, 0.3,
+              {"arm_states": ["P1", "P2", "P3"], "arm_std": 0.1},
+              {"per_side_limbs": ["upper"]}, ARM_ON_LEGS)}}
 
 
 def reweighed(measures, weights: dict) -> list:
-    """``measures`` (scenario measure tables) with the named ones' weights replaced."""
-    return [dict(m, weight=weights.get(m.get("name"), m["weight"])) for m in measures]
+    """``measures`` (scenario measure tables) with the named ones' weights replaced
+    (None: left out)."""
+    out = [dict(m, weight=weights.get(m.get("name"), m["weight"])) for m in measures]
+    return [m for m in out if m["weight"] is not None]
 
 
-def reweighed_stage(sc, stage: str, start: str, weights: dict, sigma: float, search: dict):
-    measures = reweighed(sc.measures, weights)
+def reweighed_stage(sc, stage: str, start: str, weights: dict, sigma: float, search: dict,
+                    controller=None, added=()):
+    measures = reweighed(sc.measures, weights) + [dict(m) for m in added]
     return sc.with_changes(name=f"{sc.name}_{stage}", measures=measures, search=dict(search),
-                           controller={"init": start, "use_init_std": False},
+                           controller={"init": start, "use_init_std": False,
+                                       **(controller or {})},
                            optimizer=dict(TRANSFER_OPTIMIZER, sigma=sigma))
 
 

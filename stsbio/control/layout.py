@@ -79,6 +79,10 @@ class ControllerLayout:
     dof_names: Sequence[str]
     motor_dofs: Sequence[str] = ()
     symmetric: bool = True
+    #: Table 1 limbs ("upper", "lower") whose muscles keep per-side parameters in
+    #: symmetric mode: the arms of an asymmetric posture (AC's crossed arms, one forearm
+    #: over the other, need different holding activity on the two sides)
+    per_side_limbs: Sequence[str] = ()
     control_step: float = 0.001
     gains: ReflexGains = THESIS_GAINS
     states: Sequence[str] = ("P1", "P2")
@@ -97,7 +101,8 @@ class ControllerLayout:
     pathways: PathwayTable = field(default_factory=PathwayTable, compare=False)
 
     def __post_init__(self):
-        for name in ("muscles", "dof_names", "motor_dofs", "states", "nonnegative"):
+        for name in ("muscles", "dof_names", "motor_dofs", "states", "nonnegative",
+                     "per_side_limbs"):
             object.__setattr__(self, name, tuple(getattr(self, name)))
         for what in ("muscles", "dof_names", "motor_dofs"):
             seq = getattr(self, what)
@@ -118,6 +123,12 @@ class ControllerLayout:
             raise ValueError(f"ControllerLayout.nonnegative: {bad} not in ('L', 'V', 'F')")
         if not self.control_step > 0:
             raise ValueError("ControllerLayout.control_step must be > 0")
+        bad = [k for k in self.per_side_limbs if k not in ("upper", "lower")]
+        if bad:
+            raise ValueError(f"ControllerLayout.per_side_limbs: {bad} not in ('upper', 'lower')")
+        if self.per_side_limbs and not self.symmetric:
+            raise ValueError("ControllerLayout.per_side_limbs needs symmetric = true (without "
+                             "it every parameter is per side already)")
         for m in self.muscles:
             self.pathways.group_of(m)          # raises for unknown muscle groups
         unknown = set(self.priors or ()) - set(DEFAULT_PRIORS)
@@ -141,7 +152,11 @@ class _Wiring:
         taps: dict[tuple, int] = {}          # (kind, signal, delay_ns) -> provisional id
         lin, const, prod = [], [], []        # (state, row, tap_key, name, sign) ...
         dof = lay.dof_names.index
-        sname = symmetric_name if lay.symmetric else (lambda x: x)
+        shared = symmetric_name if lay.symmetric else (lambda x: x)
+
+        def sname(m):
+            limb = lay.pathways.for_muscle(m).limb if m in lay.muscles else None
+            return m if limb in lay.per_side_limbs else shared(m)
 
         def par(name, prior_key, category):
             self.specs.setdefault(name, priors[prior_key])

@@ -268,3 +268,23 @@ def merge(*sets: ParameterSet) -> ParameterSet:
     cat = [np.concatenate([getattr(s, a) for s in sets])
            for a in ("mean", "std", "min", "max", "value")]
     return ParameterSet([n for s in sets for n in s.names], *cat[:4], value=cat[4])
+
+
+#: a muscle's side suffix inside a parameter name (``P1.DEL1_r-PECM1_r.KL``)
+_SIDE_IN_NAME = re.compile(r"_[rl](?=[.-])")
+
+
+def split_sides(par: ParameterSet, names: Iterable[str]) -> ParameterSet:
+    """``par`` plus each of ``names`` it lacks whose side-free name it has, with that
+    parameter's value and prior: a symmetric controller's ``P1.DEL1.C0`` starts both
+    ``P1.DEL1_r.C0`` and ``P1.DEL1_l.C0`` of a controller with per-side arms
+    (:attr:`~stsbio.control.layout.ControllerLayout.per_side_limbs`), so the two start
+    from the same motion."""
+    idx = [(n, par.index(_SIDE_IN_NAME.sub("", n))) for n in names
+           if n not in par and _SIDE_IN_NAME.search(n) and _SIDE_IN_NAME.sub("", n) in par]
+    if not idx:
+        return par
+    j = np.array([i for _, i in idx], dtype=int)
+    extra = ParameterSet([n for n, _ in idx], par.mean[j], par.std[j], par.min[j], par.max[j],
+                         value=par.value[j])
+    return merge(par, extra)

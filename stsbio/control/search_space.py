@@ -40,11 +40,11 @@ __all__ = ["SearchSpace", "SearchSpaceError", "ARM_PARAMETER", "quiet_arms", "sc
 
 #: a parameter of an arm muscle (shoulder and elbow muscles, thesis Table A3 / Table 1's
 #: upper-limb groups): its own reflexes, its antagonist and trunk feedback
-ARM_PARAMETER = re.compile(rf"^P\d+\.({'|'.join(UPPER_LIMB_GROUPS)})[.-]")
+ARM_PARAMETER = re.compile(rf"^P\d+\.({'|'.join(UPPER_LIMB_GROUPS)})(_[rl])?[.-]")
 #: the arm muscles' feedback from other sources: antagonists (``P1.TRIL-BICL.KL``) and the
 #: trunk (``P1.TRIL-pelvis_tilt.KP``); their own reflexes (``P1.TRIL.KL``) are not in it
-ARM_GAIN = re.compile(rf"^P\d+\.({'|'.join(UPPER_LIMB_GROUPS)})-.*\.(KL|KV|KF|KP)$")
-ARM_C0 = re.compile(rf"^P\d+\.({'|'.join(UPPER_LIMB_GROUPS)})\.C0$")
+ARM_GAIN = re.compile(rf"^P\d+\.({'|'.join(UPPER_LIMB_GROUPS)})(_[rl])?-.*\.(KL|KV|KF|KP)$")
+ARM_C0 = re.compile(rf"^P\d+\.({'|'.join(UPPER_LIMB_GROUPS)})(_[rl])?\.C0$")
 #: a quiet start's arm pre-activation (AP's start from TP_normal, whose inherited arm
 #: reflexes pulled the hands off the armrests)
 QUIET_C0 = 0.02

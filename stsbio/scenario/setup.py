@@ -86,6 +86,7 @@ def controller_layout(scenario: Scenario, model):
         return ControllerLayout(
             muscles=model.muscle_names, dof_names=model.coordinate_names,
             motor_dofs=motors, symmetric=c["symmetric"], control_step=c["control_step"],
+            per_side_limbs=tuple(c["per_side_limbs"]),
             gains=THESIS_GAINS if c["gains"] == "thesis" else H1120_GAINS,
             states=tuple(c["states"]),
             priors=c["priors"] or None, motor_chains=chains)
@@ -95,6 +96,7 @@ def controller_layout(scenario: Scenario, model):
 
 def _template(scenario: Scenario, layout):
     from ..control import ParameterSet, ReflexController
+    from ..control.parameters import split_sides
     from ..control.search_space import SearchSpace, SearchSpaceError
     t = ReflexController.parameter_template(layout)
     c = scenario["controller"]
@@ -111,7 +113,10 @@ def _template(scenario: Scenario, layout):
                 if not arms_path.exists():
                     raise ScenarioError(f"{where}: [search] arms_from: {arms_path}: no such file")
                 arms = ParameterSet.read_par(arms_path)
-            t.apply_init(search.start(ParameterSet.read_par(init), arms),
+            start = split_sides(ParameterSet.read_par(init), t.names)
+            if arms is not None:
+                arms = split_sides(arms, t.names)
+            t.apply_init(search.start(start, arms),
                          use_std=c["use_init_std"],
                          std_factor=c["init_std_factor"], std_offset=c["init_std_offset"],
                          use_best_as_mean=c["init_use_best"])

@@ -25,6 +25,7 @@ A scenario is a TOML file (or the same structure as a dict, for scripted batches
     [controller]
     gains = "thesis"                 # "thesis" (KL, KF; 1033 parameters in 3-D) | "H1120"
     symmetric = false
+    per_side_limbs = []              # with symmetric: limbs ("upper") kept per side
     motor_feedback = "joint"         # torso PD on the joint angle | "body" (global)
     init = "init/start.par"          # initial mean/std (SCONE .par), relative to this file
     init_use_best = true             # the .par's best values are the mean (else its mean)
@@ -70,7 +71,8 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
              "coordinates_deg": {}},
     "simulation": {"duration": 3.0, "dt": 0.001, "fall_height": 0.8, "fall_after": 1.5,
                    "joint_load_every": 10, "record_every": 1},
-    "controller": {"gains": "thesis", "symmetric": False, "motor_feedback": "joint",
+    "controller": {"gains": "thesis", "symmetric": False, "per_side_limbs": [],
+                   "motor_feedback": "joint",
                    "motor_dofs": None, "init": None, "use_init_std": True, "init_use_best": True,
                    "init_std_factor": 1.0, "init_std_offset": 0.0, "control_step": 0.001,
                    "priors": {}, "states": ["P1", "P2"]},
@@ -82,12 +84,16 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
 }
 #: sections a file leaves out when they hold only the defaults
 OPTIONAL_SECTIONS = ("search",)
+#: keys a file leaves out when they hold their (empty) default: added after the shipped
+#: scenarios were written, so those files keep their text
+OPTIONAL_KEYS = ("per_side_limbs",)
 _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": float,
           "joint_load_every": int, "record_every": int, "symmetric": bool,
           "use_init_std": bool, "init_use_best": bool, "init_std_factor": float, "init_std_offset": float,
           "control_step": float, "popsize": int, "sigma": float, "seed": int,
           "max_generations": int, "min_progress": float, "min_progress_window": int,
           "posture": str, "lean_deg": float, "states": list, "arm_states": list,
+          "per_side_limbs": list,
           "parameters": list,
           "arm_std": float, "quiet_arms": bool, "arms_from": str}
 
@@ -139,7 +145,7 @@ class Scenario:
                 continue
             lines += ["", f"[{sec}]"]
             for k, v in values.items():
-                if v is None:
+                if v is None or (k in OPTIONAL_KEYS and v == DEFAULTS[sec][k]):
                     continue
                 if isinstance(v, Mapping):
                     if v:
