@@ -63,6 +63,9 @@ AC_ARM_PEAK_WEIGHT = 5.0
 CONTROLLER = {s: {"states": ["P1", "P2", "P3"], "init": init} for s, init in (
     ("AC", "init/AC_three_state_calm.par"), ("AS", "init/AC_normal_stage22_best.par"),
     ("AP", "results/TP_normal/best.par"), ("TP", "init/AS_normal_stage2_best.par"))}
+#: AC's arms hold per-side parameters (see REWEIGHED_STAGES, "sided"): its solutions'
+#: .par files name them so, and a symmetric controller would not read them
+CONTROLLER["AC"]["per_side_limbs"] = ["upper"]
 #: AP's hands stay on the armrests until seat-off: at least 0.05 BW on each (the report's
 #: "uses the hands"), time-averaged shortfall per BW over 0-1.2 s (0.04 BW short throughout
 #: costs 12 per arm).  As the thesis's arm range measures (3.5), a help to find solutions.
