@@ -150,15 +150,27 @@ def test_apply_init_takes_values_and_clips_to_bounds(tmp_path):
 
 def test_split_sides_starts_both_sides_from_the_shared_parameter():
     from stsbio.control.parameters import split_sides
-    sym = ParameterSet(["P1.DEL1.C0", "P1.DEL1-PECM1.KL", "P1.VAS.C0"], [0.2, -0.1, 0.3],
-                       [0.01, 0.1, 0.02], [-1, -10, -1], [1, 10, 1], value=[0.25, -0.15, 0.35])
+    sym = ParameterSet(["P1.DEL1.C0", "P1.DEL1-PECM1.KL", "P1.VAS.C0", "P9.old"],
+                       [0.2, -0.1, 0.3, 1], [0.01, 0.1, 0.02, 1], [-1, -10, -1, 0],
+                       [1, 10, 1, 2], value=[0.25, -0.15, 0.35, 1])
     names = ["P1.DEL1_r.C0", "P1.DEL1_l.C0", "P1.DEL1_r-PECM1_r.KL", "P1.VAS.C0",
              "P1.TRIL_r.C0"]
     out = split_sides(sym, names)
-    assert out["P1.DEL1_r.C0"] == out["P1.DEL1_l.C0"] == 0.25
-    assert out["P1.DEL1_r-PECM1_r.KL"] == -0.15
+    assert out.names == ["P1.DEL1_r.C0", "P1.DEL1_l.C0", "P1.DEL1_r-PECM1_r.KL", "P1.VAS.C0"]
+    assert out["P1.DEL1_r.C0"] == out["P1.DEL1_l.C0"] == 0.25      # both sides, one start
+    assert out["P1.DEL1_r-PECM1_r.KL"] == -0.15 and out["P1.VAS.C0"] == 0.35
     i = out.index("P1.DEL1_l.C0")
     assert (out.mean[i], out.std[i], out.min[i], out.max[i]) == (0.2, 0.01, -1, 1)
-    assert "P1.TRIL_r.C0" not in out          # no shared parameter to start it from
-    assert out.names[:3] == sym.names and out["P1.VAS.C0"] == 0.35
-    assert split_sides(sym, ["P1.VAS.C0"]) is sym
+    again = split_sides(out, names)                 # a per-side .par for per-side arms
+    assert again.names == out.names and list(again.value) == list(out.value)
+
+
+def test_split_sides_refuses_per_side_values_for_a_shared_parameter():
+    """A per-side .par read by a symmetric controller would start it from one side's
+    values (or, SCONE-like, from the template's priors): an error instead."""
+    from stsbio.control.parameters import split_sides
+    sided = ParameterSet(["P1.DEL1_r.C0", "P1.DEL1_l.C0"], [0.2, 0.3], [0.01, 0.01],
+                         [-1, -1], [1, 1])
+    with pytest.raises(ParameterError, match=r"P1\.DEL1_r\.C0.*per-side values of "
+                                             r"'P1\.DEL1\.C0'.*per_side_limbs"):
+        split_sides(sided, ["P1.DEL1.C0"])

@@ -122,13 +122,16 @@ def test_arms_from_takes_every_arm_parameter_of_the_donor_and_nothing_else():
 
 
 def test_declared_arms_from_is_the_swapped_start():
-    # AC_normal_from_AS: AS_normal's solution with the AC curriculum's arm reflexes
+    # AC_normal_from_AS: AS_normal's solution with the AC curriculum's arm reflexes, both
+    # symmetric; AC's arms are per side, so each side starts from the shared values
+    from stsbio.control.parameters import split_sides
     sc = load_scenario(STUDY / "stages" / "AC_normal_from_AS.toml")
     got = build(sc).template
     rise = ParameterSet.read_par(STUDY / "results" / "AS_normal" / "best.par")
-    arms = ParameterSet.read_par(STUDY / "init" / "AC_normal_stand_best.par")
+    shared = ParameterSet.read_par(STUDY / "init" / "AC_normal_stand_best.par")
+    arms = split_sides(shared, got.names)
     swapped = [n for n in got.names if ARM_PARAMETER.match(n)]
-    assert len(swapped) > 600
+    assert len(swapped) > 1200 and "P1.CORB_r.C0" in swapped and "P1.CORB.C0" in shared
     for n in got.names:
         want = arms[n] if n in swapped else rise[n]
         assert got.value[got.names.index(n)] == want, n

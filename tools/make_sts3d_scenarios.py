@@ -366,7 +366,11 @@ TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par
                                          {"arm_std": 0.1}),
                    ("AC", "normal", "AS"): (None, "../results/AS_normal/best.par",
                                             {"arm_std": 0.1, "arms_from": AC_ARMS,
-                                             "states": ["P2", "P3"], "std": TRUNK_STDS})}
+                                             "states": ["P2", "P3"], "std": TRUNK_STDS}),
+                   ("AC", "normal", "AS_low"): (None, "../results/AS_low/best.par",
+                                                {"arm_std": 0.1, "arms_from": AC_ARMS,
+                                                 "states": ["P2", "P3"],
+                                                 "std": TRUNK_STDS})}
 TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: measure weights changed: AS_low_from_TP_run1 (60 generations at arms_on_legs' 300 per
 #: BW) stood by pushing 1.5 BW on the thighs, TP's strategy; a term that must reach zero
@@ -383,6 +387,8 @@ TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: (squared shortfall below 40 deg, deg^2) 5x AS_normal's 0.2, so that still arms (3900
 #: deg^2, 3900 per arm and seat) cost about what a fall does
 TRANSFER_WEIGHTS = {("AS", "low", "TP"): {"arms_on_legs": 3000.0},
+                    ("AC", "normal", "AS_low"): {"arms_on_legs": 20000.0,
+                                                 "stands_through": 9000.0},
                     ("AS", "low", "AP"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
                                           "arm_swing_r": 1.0, "arm_swing_l": 1.0},
                     ("AP", "low", "TP"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,

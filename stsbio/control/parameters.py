@@ -275,16 +275,26 @@ _SIDE_IN_NAME = re.compile(r"_[rl](?=[.-])")
 
 
 def split_sides(par: ParameterSet, names: Iterable[str]) -> ParameterSet:
-    """``par`` plus each of ``names`` it lacks whose side-free name it has, with that
-    parameter's value and prior: a symmetric controller's ``P1.DEL1.C0`` starts both
-    ``P1.DEL1_r.C0`` and ``P1.DEL1_l.C0`` of a controller with per-side arms
-    (:attr:`~stsbio.control.layout.ControllerLayout.per_side_limbs`), so the two start
-    from the same motion."""
-    idx = [(n, par.index(_SIDE_IN_NAME.sub("", n))) for n in names
-           if n not in par and _SIDE_IN_NAME.search(n) and _SIDE_IN_NAME.sub("", n) in par]
-    if not idx:
-        return par
+    """``par`` for a controller with parameters ``names``: each name's value and prior
+    from ``par``, or, where ``par`` lacks it, from its side-free name, so that a symmetric
+    controller's ``P1.DEL1.C0`` starts both ``P1.DEL1_r.C0`` and ``P1.DEL1_l.C0`` of one
+    with per-side arms (:attr:`~stsbio.control.layout.ControllerLayout.per_side_limbs`)
+    and the two start from the same motion.  Names neither way in ``par`` are left out, as
+    are ``par``'s names that are not in ``names``.  Per-side values of a parameter that
+    ``names`` holds shared (a per-side .par for a symmetric controller) raise
+    :class:`ParameterError`: taking one side would be a silent wrong start."""
+    names = list(names)
+    have = set(names)
+    lost = [n for n in par.names if n not in have and _SIDE_IN_NAME.sub("", n) in have]
+    if lost:
+        raise ParameterError(f"{lost[0]!r} (and {len(lost) - 1} more) are per-side values of "
+                             f"{_SIDE_IN_NAME.sub('', lost[0])!r}, which this controller "
+                             "shares between the sides: give it per_side_limbs")
+    idx = []
+    for n in names:
+        src = n if n in par else _SIDE_IN_NAME.sub("", n)
+        if src in par:
+            idx.append((n, par.index(src)))
     j = np.array([i for _, i in idx], dtype=int)
-    extra = ParameterSet([n for n, _ in idx], par.mean[j], par.std[j], par.min[j], par.max[j],
-                         value=par.value[j])
-    return merge(par, extra)
+    return ParameterSet([n for n, _ in idx], par.mean[j], par.std[j], par.min[j], par.max[j],
+                        value=par.value[j])

@@ -96,7 +96,7 @@ def controller_layout(scenario: Scenario, model):
 
 def _template(scenario: Scenario, layout):
     from ..control import ParameterSet, ReflexController
-    from ..control.parameters import split_sides
+    from ..control.parameters import ParameterError, split_sides
     from ..control.search_space import SearchSpace, SearchSpaceError
     t = ReflexController.parameter_template(layout)
     c = scenario["controller"]
@@ -113,9 +113,15 @@ def _template(scenario: Scenario, layout):
                 if not arms_path.exists():
                     raise ScenarioError(f"{where}: [search] arms_from: {arms_path}: no such file")
                 arms = ParameterSet.read_par(arms_path)
-            start = split_sides(ParameterSet.read_par(init), t.names)
+            try:
+                start = split_sides(ParameterSet.read_par(init), t.names)
+            except ParameterError as err:
+                raise ScenarioError(f"{where}: [controller] init: {init}: {err}") from None
             if arms is not None:
-                arms = split_sides(arms, t.names)
+                try:
+                    arms = split_sides(arms, t.names)
+                except ParameterError as err:
+                    raise ScenarioError(f"{where}: [search] arms_from: {err}") from None
             t.apply_init(search.start(start, arms),
                          use_std=c["use_init_std"],
                          std_factor=c["init_std_factor"], std_offset=c["init_std_offset"],
