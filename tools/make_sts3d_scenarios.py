@@ -394,6 +394,13 @@ TRANSFER_WEIGHTS = {("AS", "low", "TP"): {"arms_on_legs": 3000.0},
                     ("AP", "low", "TP"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
                                     "hand_on_armrest_r": 30000.0,
                                     "hand_on_armrest_l": 30000.0}}
+#: measures added to a transfer.  AC from AS_low: its first run (44 generations, P2 and P3
+#: searched) converged on a rise that stands at 0.94 m by 1.4 s and falls backwards from
+#: 1.6 s (the mass centre's x 0.10 m at 1.4 s, -0.25 m at 2.2 s), every candidate the
+#: same fall; the extrapolated mass centre over the feet from 1.5 s
+#: scores how far a fall has gone
+TRANSFER_ADDED = {("AC", "normal", "AS_low"): (dict(CAPTURE_LATE, name="capture",
+                                                    start_time=1.5),)}
 #: refined transfers (stages/<S>_<condition>_from_<T>_<stage>.toml): the transfer stage from
 #: one of its bests, only part of the controller searched, some measures reweighed or added.
 #: AP_low_from_TP_run5's best (101 generations, none better in its last 66) failed only
@@ -510,7 +517,8 @@ def transfer_stage(sc, key):
                    "pose": {"seat": "normal"}}
         weights.setdefault("trunk_upright", 3.0)
         added = [dict(CAPTURE_LATE), dict(FLIGHT, weight=20000.0)]
-    measures = reweighed(sc.measures, weights) + added
+    measures = reweighed(sc.measures, weights) + added + [
+        dict(m) for m in TRANSFER_ADDED.get(key, ())]
     return sc.with_changes(
         name=f"{sc.name}_from_{source}", measures=measures,
         controller={"init": start, "use_init_std": False},
