@@ -370,7 +370,11 @@ TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par
                    ("AC", "normal", "AS_low"): (None, "../results/AS_low/best.par",
                                                 {"arm_std": 0.1, "arms_from": AC_ARMS,
                                                  "states": ["P2", "P3"],
-                                                 "std": TRUNK_STDS})}
+                                                 "std": TRUNK_STDS}),
+                   ("AC", "normal", "TP_unloaded"): (
+                       None, "../results/TP_unloaded/best.par",
+                       {"arms_from": AC_ARMS, "arm_states": ["P1", "P2", "P3"],
+                        "arm_std": 0.1})}
 TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: measure weights changed: AS_low_from_TP_run1 (60 generations at arms_on_legs' 300 per
 #: BW) stood by pushing 1.5 BW on the thighs, TP's strategy; a term that must reach zero
@@ -389,18 +393,25 @@ TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 TRANSFER_WEIGHTS = {("AS", "low", "TP"): {"arms_on_legs": 3000.0},
                     ("AC", "normal", "AS_low"): {"arms_on_legs": 20000.0,
                                                  "stands_through": 9000.0},
+                    ("AC", "normal", "TP_unloaded"): {"arms_on_legs": None,
+                                                      "stands_through": 9000.0},
                     ("AS", "low", "AP"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
                                           "arm_swing_r": 1.0, "arm_swing_l": 1.0},
                     ("AP", "low", "TP"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
                                     "hand_on_armrest_r": 30000.0,
                                     "hand_on_armrest_l": 30000.0}}
+#: each arm's contact with the legs on its own (per-side arms: AC_normal_sided)
+ARM_ON_LEGS = tuple({"type": "ContactForce", "name": f"arm_on_legs_{s}",
+                     "pairs": [f"arm_body_{s}"], "exclude": ["torso"], "max_bw": 0.01,
+                     "aggregate": "max", "weight": 20000.0} for s in "rl")
 #: measures added to a transfer.  AC from AS_low: its first run (44 generations, P2 and P3
 #: searched) converged on a rise that stands at 0.94 m by 1.4 s and falls backwards from
 #: 1.6 s (the mass centre's x 0.10 m at 1.4 s, -0.25 m at 2.2 s), every candidate the
 #: same fall; the extrapolated mass centre over the feet from 1.5 s
 #: scores how far a fall has gone
 TRANSFER_ADDED = {("AC", "normal", "AS_low"): (dict(CAPTURE_LATE, name="capture",
-                                                    start_time=1.5),)}
+                                                    start_time=1.5),),
+                  ("AC", "normal", "TP_unloaded"): ARM_ON_LEGS}
 #: refined transfers (stages/<S>_<condition>_from_<T>_<stage>.toml): the transfer stage from
 #: one of its bests, only part of the controller searched, some measures reweighed or added.
 #: AP_low_from_TP_run5's best (101 generations, none better in its last 66) failed only
@@ -478,9 +489,6 @@ REFINED_TRANSFERS = {("AP", "low", "TP"): {
 #: from the curriculum's best, and charges each arm's contact with the legs on its own.
 #: scenario -> stage -> (start, weights, sigma, the [search] section[, controller keys,
 #: added measures]); a weight of None drops the measure
-ARM_ON_LEGS = tuple({"type": "ContactForce", "name": f"arm_on_legs_{s}",
-                     "pairs": [f"arm_body_{s}"], "exclude": ["torso"], "max_bw": 0.01,
-                     "aggregate": "max", "weight": 20000.0} for s in "rl")
 REWEIGHED_STAGES = {"AC_normal": {
     "clear": ("../init/AC_normal_stand_best.par", {"arms_on_legs": 20000.0}, 0.15, {}),
     "hold": ("../init/AC_normal_stand_best.par", {"arms_on_legs": 20000.0}, 0.3,
