@@ -358,6 +358,8 @@ AC_ARMS = "../init/AC_normal_stand_best.par"
 #: (S, condition, T) -> (the seats (None: the scenario's), start, the [search] section:
 #: AP's arms quieted as AP_normal's were, the others' searched as AS_normal's)
 _LOW_SEATS = [0.414, 0.417]
+#: AC from TP: the crossed arms' per-side parameters searched (every state), the rise held
+_AC_ARM_SEARCH = {"arms_from": AC_ARMS, "arm_states": ["P1", "P2", "P3"], "arm_std": 0.1}
 TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
                                          {"quiet_arms": True, "arm_std": 0.1}),
                    ("AS", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
@@ -371,10 +373,12 @@ TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par
                                                 {"arm_std": 0.1, "arms_from": AC_ARMS,
                                                  "states": ["P2", "P3"],
                                                  "std": TRUNK_STDS}),
-                   ("AC", "normal", "TP_unloaded"): (
-                       None, "../results/TP_unloaded/best.par",
-                       {"arms_from": AC_ARMS, "arm_states": ["P1", "P2", "P3"],
-                        "arm_std": 0.1})}
+                   ("AC", "normal", "TP_unloaded"): (None, "../results/TP_unloaded/best.par",
+                                                     _AC_ARM_SEARCH),
+                   ("AC", "normal", "TP"): (None, "../results/TP_normal/best.par",
+                                            _AC_ARM_SEARCH),
+                   ("AC", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
+                                         _AC_ARM_SEARCH)}
 TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: measure weights changed: AS_low_from_TP_run1 (60 generations at arms_on_legs' 300 per
 #: BW) stood by pushing 1.5 BW on the thighs, TP's strategy; a term that must reach zero
@@ -390,11 +394,13 @@ TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: run 4 (no arm support): the lowest pelvis height as run 4 weighed it, the arm swing
 #: (squared shortfall below 40 deg, deg^2) 5x AS_normal's 0.2, so that still arms (3900
 #: deg^2, 3900 per arm and seat) cost about what a fall does
+_AC_FROM_TP_WEIGHTS = {"arms_on_legs": None, "stands_through": 9000.0}
 TRANSFER_WEIGHTS = {("AS", "low", "TP"): {"arms_on_legs": 3000.0},
                     ("AC", "normal", "AS_low"): {"arms_on_legs": 20000.0,
                                                  "stands_through": 9000.0},
-                    ("AC", "normal", "TP_unloaded"): {"arms_on_legs": None,
-                                                      "stands_through": 9000.0},
+                    ("AC", "normal", "TP_unloaded"): _AC_FROM_TP_WEIGHTS,
+                    ("AC", "normal", "TP"): _AC_FROM_TP_WEIGHTS,
+                    ("AC", "low", "TP"): _AC_FROM_TP_WEIGHTS,
                     ("AS", "low", "AP"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
                                           "arm_swing_r": 1.0, "arm_swing_l": 1.0},
                     ("AP", "low", "TP"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
@@ -411,7 +417,8 @@ ARM_ON_LEGS = tuple({"type": "ContactForce", "name": f"arm_on_legs_{s}",
 #: scores how far a fall has gone
 TRANSFER_ADDED = {("AC", "normal", "AS_low"): (dict(CAPTURE_LATE, name="capture",
                                                     start_time=1.5),),
-                  ("AC", "normal", "TP_unloaded"): ARM_ON_LEGS}
+                  ("AC", "normal", "TP_unloaded"): ARM_ON_LEGS,
+                  ("AC", "normal", "TP"): ARM_ON_LEGS, ("AC", "low", "TP"): ARM_ON_LEGS}
 #: refined transfers (stages/<S>_<condition>_from_<T>_<stage>.toml): the transfer stage from
 #: one of its bests, only part of the controller searched, some measures reweighed or added.
 #: AP_low_from_TP_run5's best (101 generations, none better in its last 66) failed only
