@@ -19,7 +19,8 @@ Not bit-identical reruns: some runs were resumed with a changed scenario (a meas
 mid-run) or stopped by hand, and the roots came from curricula that are not declared here
 (curriculum/runs/README.md): TP_normal's and AS_normal's starts from the AC and AS
 curricula, TP_low's from the seat-robust ladder (TP_normal's solution lowered to 0.414 m step by
-step, sessions 10-11); AP_low's root is TP_low's solution, AS_low's a step of AP_low's chain.
+step, sessions 10-11); AP_low's root is TP_low's solution, AS_low's a step of AP_low's chain, AC_normal's
+TP_unloaded's solution (with the AC curriculum's arms).
 """
 from __future__ import annotations
 
@@ -101,6 +102,10 @@ CHAINS = {
         Step("curriculum/runs/AP_low_from_TP_push_run1", 35,
              "init/AP_low_from_TP_push_best.par"),
         Step("results/AP_low", 80, "results/AP_low/best.par"))),   # peak
+    # AC from TP_unloaded's rise with the AC curriculum's arms (per-side arm parameters)
+    "AC_normal": ("results/TP_unloaded/best.par", (
+        Step("results/AC_normal", 150, "results/AC_normal/best.par",
+             {"arms_from": "../../init/AC_normal_stand_best.par"}),)),
     # AS from AP_low's run 4 (a low-seat rise with no arm support; run 1 resumed twice)
     "AS_low": ("init/AP_low_from_TP_run4_best.par", (
         Step("curriculum/runs/AS_low_from_AP_run1", 247, "init/AS_low_from_AP_run1_best.par"),

@@ -358,7 +358,11 @@ AC_ARMS = "../init/AC_normal_stand_best.par"
 #: (S, condition, T) -> (the seats (None: the scenario's), start, the [search] section:
 #: AP's arms quieted as AP_normal's were, the others' searched as AS_normal's)
 _LOW_SEATS = [0.414, 0.417]
-#: AC from TP: the crossed arms' per-side parameters searched (every state), the rise held
+#: AC from TP: the crossed arms' per-side parameters searched (every state), the rise held.
+#: On the low seat the arms are those that came off the thighs on TP_unloaded's rise
+#: (AC_normal_from_TP_unloaded_run1): TP_low's rise with them reaches 0.882 m, the right
+#: forearm 1.2 BW on the thigh, falling at 2.0 s
+AC_TP_ARMS = "../init/AC_normal_from_TP_unloaded_run1_best.par"
 _AC_ARM_SEARCH = {"arms_from": AC_ARMS, "arm_states": ["P1", "P2", "P3"], "arm_std": 0.1}
 TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
                                          {"quiet_arms": True, "arm_std": 0.1}),
@@ -377,8 +381,12 @@ TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par
                                                      _AC_ARM_SEARCH),
                    ("AC", "normal", "TP"): (None, "../results/TP_normal/best.par",
                                             _AC_ARM_SEARCH),
+                   ("AC", "unloaded", "TP_unloaded"): (
+                       None, "../init/AC_normal_from_TP_unloaded_run1_best.par",
+                       {"states": ["P2", "P3"], "std": TRUNK_STDS,
+                        "arm_states": ["P1", "P2", "P3"], "arm_std": 0.05}),
                    ("AC", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
-                                         _AC_ARM_SEARCH)}
+                                         dict(_AC_ARM_SEARCH, arms_from=AC_TP_ARMS))}
 TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: measure weights changed: AS_low_from_TP_run1 (60 generations at arms_on_legs' 300 per
 #: BW) stood by pushing 1.5 BW on the thighs, TP's strategy; a term that must reach zero
@@ -394,6 +402,8 @@ TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: run 4 (no arm support): the lowest pelvis height as run 4 weighed it, the arm swing
 #: (squared shortfall below 40 deg, deg^2) 5x AS_normal's 0.2, so that still arms (3900
 #: deg^2, 3900 per arm and seat) cost about what a fall does
+#: the crossed arms' peak-deviation measures (AC's "keeps the arms crossed" reads the largest)
+_AC_ARM_PEAKS = {f"{d}_{s}_peak": 50.0 for d in ARM_DOFS for s in "rl"}
 _AC_FROM_TP_WEIGHTS = {"arms_on_legs": None, "stands_through": 9000.0}
 TRANSFER_WEIGHTS = {("AS", "low", "TP"): {"arms_on_legs": 3000.0},
                     ("AC", "normal", "AS_low"): {"arms_on_legs": 20000.0,
@@ -401,6 +411,8 @@ TRANSFER_WEIGHTS = {("AS", "low", "TP"): {"arms_on_legs": 3000.0},
                     ("AC", "normal", "TP_unloaded"): _AC_FROM_TP_WEIGHTS,
                     ("AC", "normal", "TP"): _AC_FROM_TP_WEIGHTS,
                     ("AC", "low", "TP"): _AC_FROM_TP_WEIGHTS,
+                    ("AC", "unloaded", "TP_unloaded"): dict(
+                        _AC_FROM_TP_WEIGHTS, trunk_upright=30.0, **_AC_ARM_PEAKS),
                     ("AS", "low", "AP"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
                                           "arm_swing_r": 1.0, "arm_swing_l": 1.0},
                     ("AP", "low", "TP"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
@@ -418,7 +430,8 @@ ARM_ON_LEGS = tuple({"type": "ContactForce", "name": f"arm_on_legs_{s}",
 TRANSFER_ADDED = {("AC", "normal", "AS_low"): (dict(CAPTURE_LATE, name="capture",
                                                     start_time=1.5),),
                   ("AC", "normal", "TP_unloaded"): ARM_ON_LEGS,
-                  ("AC", "normal", "TP"): ARM_ON_LEGS, ("AC", "low", "TP"): ARM_ON_LEGS}
+                  ("AC", "normal", "TP"): ARM_ON_LEGS, ("AC", "low", "TP"): ARM_ON_LEGS,
+                  ("AC", "unloaded", "TP_unloaded"): ARM_ON_LEGS}
 #: refined transfers (stages/<S>_<condition>_from_<T>_<stage>.toml): the transfer stage from
 #: one of its bests, only part of the controller searched, some measures reweighed or added.
 #: AP_low_from_TP_run5's best (101 generations, none better in its last 66) failed only
