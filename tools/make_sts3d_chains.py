@@ -106,6 +106,10 @@ CHAINS = {
     "AC_normal": ("results/TP_unloaded/best.par", (
         Step("results/AC_normal", 150, "results/AC_normal/best.par",
              {"arms_from": "../../init/AC_normal_stand_best.par"}),)),
+    "AC_unloaded": ("results/TP_unloaded/best.par", (
+        Step("results/AC_normal", 150, "results/AC_normal/best.par",
+             {"arms_from": "../../init/AC_normal_stand_best.par"}),
+        Step("results/AC_unloaded", 100, "results/AC_unloaded/best.par"))),
     # AS from AP_low's run 4 (a low-seat rise with no arm support; run 1 resumed twice)
     "AS_low": ("init/AP_low_from_TP_run4_best.par", (
         Step("curriculum/runs/AS_low_from_AP_run1", 247, "init/AS_low_from_AP_run1_best.par"),
