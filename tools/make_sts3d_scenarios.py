@@ -361,7 +361,11 @@ _LOW_SEATS = [0.414, 0.417]
 #: AC from TP: the crossed arms' per-side parameters searched (every state), the rise held.
 #: On the low seat the arms are those that came off the thighs on TP_unloaded's rise
 #: (AC_normal_from_TP_unloaded_run1): TP_low's rise with them reaches 0.882 m, the right
-#: forearm 1.2 BW on the thigh, falling at 2.0 s
+#: forearm 1.2 BW on the thigh, falling at 2.0 s.  Searching the arms alone from there
+#: (AC_low_from_TP_run1, 18 generations) kept the forearm on the thigh (0.96 BW): TP_low's
+#: rise needs its hands' 0.6 BW, so every parameter is searched (as AP_low_from_TP's run 2
+#: found a low-seat rise with no arm support from TP_low's).  AS_low's rise with these arms
+#: throws the right arm about (its rotation 70-170 deg off the crossed pose) and falls
 AC_TP_ARMS = "../init/AC_normal_from_TP_unloaded_run1_best.par"
 _AC_ARM_SEARCH = {"arms_from": AC_ARMS, "arm_states": ["P1", "P2", "P3"], "arm_std": 0.1}
 TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
@@ -386,7 +390,7 @@ TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par
                        {"states": ["P2", "P3"], "std": TRUNK_STDS,
                         "arm_states": ["P1", "P2", "P3"], "arm_std": 0.05}),
                    ("AC", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
-                                         dict(_AC_ARM_SEARCH, arms_from=AC_TP_ARMS))}
+                                         {"arms_from": AC_TP_ARMS, "arm_std": 0.1})}
 TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: measure weights changed: AS_low_from_TP_run1 (60 generations at arms_on_legs' 300 per
 #: BW) stood by pushing 1.5 BW on the thighs, TP's strategy; a term that must reach zero
