@@ -365,7 +365,7 @@ _LOW_SEATS = [0.414, 0.417]
 #: (AC_low_from_TP_run1, 18 generations) kept the forearm on the thigh (0.96 BW): TP_low's
 #: rise needs its hands' 0.6 BW, so every parameter is searched (as AP_low_from_TP's run 2
 #: found a low-seat rise with no arm support from TP_low's).  AS_low's rise with these arms
-#: throws the right arm about (its rotation 70-170 deg off the crossed pose) and falls
+#: throws the right arm about (its rotation up to 170 deg past the crossed band), falling
 AC_TP_ARMS = "../init/AC_normal_from_TP_unloaded_run1_best.par"
 _AC_ARM_SEARCH = {"arms_from": AC_ARMS, "arm_states": ["P1", "P2", "P3"], "arm_std": 0.1}
 TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
