@@ -279,3 +279,15 @@ def test_per_side_arms_started_from_a_symmetric_par_repeat_its_motion():
     assert arm and ts.n_free == tp.n_free + len(arm)       # each searched arm one twice
     assert es.fitness == ep.fitness
     np.testing.assert_array_equal(es.record.q, ep.record.q)
+
+
+def test_a_per_side_par_for_a_symmetric_controller_is_an_error_naming_the_file():
+    """AC_normal's solution names its arm parameters per side; a symmetric AS scenario
+    started from it would otherwise take its arms from the template's priors, silently."""
+    from stsbio.scenario.setup import build
+    study = REPO / "studies" / "sts3d"
+    sc = load_scenario(study / "AS_normal.toml").with_changes(
+        controller={"init": str(study / "results" / "AC_normal" / "best.par")})
+    with pytest.raises(ScenarioError, match=r"AS_normal\.toml: \[controller\] init: .*"
+                                            r"AC_normal/best\.par: 'P1\.CORB_r\.C0'.*per_side_limbs"):
+        build(sc)
