@@ -366,6 +366,11 @@ _LOW_SEATS = [0.414, 0.417]
 #: rise needs its hands' 0.6 BW, so every parameter is searched (as AP_low_from_TP's run 2
 #: found a low-seat rise with no arm support from TP_low's).  AS_low's rise with these arms
 #: throws the right arm about (its rotation up to 170 deg past the crossed band), falling
+#: (AC_low_from_TP_run2, 25 generations: nothing stood, the forearm 0.5 BW on the thigh).
+#: AC_low_from_AP: every parameter searched from AP_low_from_TP_run4's best (the low-seat
+#: rise that stood with no arm support) with AC_normal_sided_run1's arms, the start of the
+#: nine (AP_low's, TP_low's or that rise, with the AC curriculum's, AC_normal's or the
+#: sided run's arms) that scored best (15458; AP_low's solution with the curriculum's 25973)
 AC_TP_ARMS = "../init/AC_normal_from_TP_unloaded_run1_best.par"
 _AC_ARM_SEARCH = {"arms_from": AC_ARMS, "arm_states": ["P1", "P2", "P3"], "arm_std": 0.1}
 TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
@@ -390,7 +395,10 @@ TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par
                        {"states": ["P2", "P3"], "std": TRUNK_STDS,
                         "arm_states": ["P1", "P2", "P3"], "arm_std": 0.05}),
                    ("AC", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
-                                         {"arms_from": AC_TP_ARMS, "arm_std": 0.1})}
+                                         {"arms_from": AC_TP_ARMS, "arm_std": 0.1}),
+                   ("AC", "low", "AP"): (_LOW_SEATS, "../init/AP_low_from_TP_run4_best.par",
+                                         {"arms_from": "../init/AC_normal_sided_run1_best.par",
+                                          "arm_std": 0.1})}
 TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: measure weights changed: AS_low_from_TP_run1 (60 generations at arms_on_legs' 300 per
 #: BW) stood by pushing 1.5 BW on the thighs, TP's strategy; a term that must reach zero
@@ -415,6 +423,7 @@ TRANSFER_WEIGHTS = {("AS", "low", "TP"): {"arms_on_legs": 3000.0},
                     ("AC", "normal", "TP_unloaded"): _AC_FROM_TP_WEIGHTS,
                     ("AC", "normal", "TP"): _AC_FROM_TP_WEIGHTS,
                     ("AC", "low", "TP"): _AC_FROM_TP_WEIGHTS,
+                    ("AC", "low", "AP"): _AC_FROM_TP_WEIGHTS,
                     ("AC", "unloaded", "TP_unloaded"): dict(
                         _AC_FROM_TP_WEIGHTS, trunk_upright=30.0, **_AC_ARM_PEAKS),
                     ("AS", "low", "AP"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
@@ -435,6 +444,7 @@ TRANSFER_ADDED = {("AC", "normal", "AS_low"): (dict(CAPTURE_LATE, name="capture"
                                                     start_time=1.5),),
                   ("AC", "normal", "TP_unloaded"): ARM_ON_LEGS,
                   ("AC", "normal", "TP"): ARM_ON_LEGS, ("AC", "low", "TP"): ARM_ON_LEGS,
+                  ("AC", "low", "AP"): ARM_ON_LEGS,
                   ("AC", "unloaded", "TP_unloaded"): ARM_ON_LEGS}
 #: refined transfers (stages/<S>_<condition>_from_<T>_<stage>.toml): the transfer stage from
 #: one of its bests, only part of the controller searched, some measures reweighed or added.
