@@ -491,7 +491,14 @@ _AP_PUSH_SEARCH = {"quiet_arms": False, "states": ["P3"], "arm_states": ["P1", "
 _AS_RISE_SEARCH = {"states": ["P2", "P3"], "parameters": _DURATIONS, "std": TRUNK_STDS,
                    "arm_std": 0.1}
 _AS_HEIGHT = {"stands_through": 27000.0}
-REFINED_TRANSFERS = {("AP", "low", "TP"): {
+REFINED_TRANSFERS = {("AC", "low", "AP"): {
+    # run 1's best rises to 0.886 m at 1.6 s and sinks from 1.7 s: the rise and stand
+    # states, the durations and the trunk targets, the extrapolated mass centre over the
+    # feet from 1.5 s
+    "stand": ("../init/AC_low_from_AP_run1_best.par",
+              dict(_AS_RISE_SEARCH, arm_std=0.05, arms_from=None),
+              0.2, {}, (dict(CAPTURE_LATE, name="capture", start_time=1.5),))},
+                     ("AP", "low", "TP"): {
     "push": ("../init/AP_low_from_TP_run5_best.par", _AP_PUSH_SEARCH, 0.2, {}, ()),
     "peak": ("../init/AP_low_from_TP_push_best.par", _AP_PUSH_SEARCH, 0.2,
              {"hand_on_armrest_r": 3000.0, "hand_on_armrest_l": 3000.0}, ARMREST_PEAK)},
