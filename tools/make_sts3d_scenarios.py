@@ -491,7 +491,15 @@ _AP_PUSH_SEARCH = {"quiet_arms": False, "states": ["P3"], "arm_states": ["P1", "
 _AS_RISE_SEARCH = {"states": ["P2", "P3"], "parameters": _DURATIONS, "std": TRUNK_STDS,
                    "arm_std": 0.1}
 _AS_HEIGHT = {"stands_through": 27000.0}
-REFINED_TRANSFERS = {("AC", "low", "AP"): {
+REFINED_TRANSFERS = {("AC", "unloaded", "TP_unloaded"): {
+    # the shipped AC_unloaded (knee 6.49 BW, AC_normal's 6.86) with the rise's VAS x 0.8,
+    # as the other unloaded chains halved them: on generation 34's best x 0.8 stood with
+    # the knee measure's peak 7.9 instead of 8.3 BW.  Same objective as the run before.
+    "vas": ("../results/AC_unloaded/best.par",
+            {"scale": {r"^P2\.VAS\.(C0|KL|KV|KF)$": 0.8}, "states": ["P2", "P3"],
+             "std": TRUNK_STDS, "arm_states": ["P1", "P2", "P3"], "arm_std": 0.05},
+            0.2, {}, ())},
+                     ("AC", "low", "AP"): {
     # run 1's best rises to 0.886 m at 1.6 s and sinks from 1.7 s: the rise and stand
     # states, the durations and the trunk targets, the extrapolated mass centre over the
     # feet from 1.5 s
