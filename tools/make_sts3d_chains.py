@@ -109,7 +109,10 @@ CHAINS = {
     "AC_unloaded": ("results/TP_unloaded/best.par", (
         Step("results/AC_normal", 150, "results/AC_normal/best.par",
              {"arms_from": "../../init/AC_normal_stand_best.par"}),
-        Step("results/AC_unloaded", 100, "results/AC_unloaded/best.par"))),
+        Step("curriculum/runs/AC_unloaded_from_TP_unloaded_run1", 100,
+             "init/AC_unloaded_from_TP_unloaded_run1_best.par"),
+        Step("results/AC_unloaded", 100, "results/AC_unloaded/best.par",
+             {"scale": _vas(0.8)}))),
     # AS from AP_low's run 4 (a low-seat rise with no arm support; run 1 resumed twice)
     "AS_low": ("init/AP_low_from_TP_run4_best.par", (
         Step("curriculum/runs/AS_low_from_AP_run1", 247, "init/AS_low_from_AP_run1_best.par"),

@@ -495,7 +495,7 @@ REFINED_TRANSFERS = {("AC", "unloaded", "TP_unloaded"): {
     # the shipped AC_unloaded (knee 6.49 BW, AC_normal's 6.86) with the rise's VAS x 0.8,
     # as the other unloaded chains halved them: on generation 34's best x 0.8 stood with
     # the knee measure's peak 7.9 instead of 8.3 BW.  Same objective as the run before.
-    "vas": ("../results/AC_unloaded/best.par",
+    "vas": ("../init/AC_unloaded_from_TP_unloaded_run1_best.par",
             {"scale": {r"^P2\.VAS\.(C0|KL|KV|KF)$": 0.8}, "states": ["P2", "P3"],
              "std": TRUNK_STDS, "arm_states": ["P1", "P2", "P3"], "arm_std": 0.05},
             0.2, {}, ())},
