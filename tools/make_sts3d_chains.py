@@ -30,15 +30,12 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from make_sts3d_scenarios import TRUNK_STDS as TRUNK  # noqa: E402
+from make_sts3d_scenarios import vas_scale as _vas  # noqa: E402
 
 from stsbio.scenario import load_scenario  # noqa: E402
 
 STUDY = Path(__file__).resolve().parent.parent / "studies" / "sts3d"
 OUT = STUDY / "stages" / "chains"
-
-
-def _vas(f: float) -> dict:
-    return {r"^P2\.VAS\.(C0|KL|KV|KF)$": f}
 
 
 @dataclass(frozen=True)

@@ -311,6 +311,14 @@ FLIGHT = {"type": "FlightTime", "name": "flight", "start_time": 0.5, "weight": 5
 #: the trunk motors' targets in the stand state: searched with std 0.05 rad, not their
 #: template's 0.001 (tools/run_seat_ladder.py's state stages; AP_unloaded_stand)
 TRUNK_STDS = {"P3.lumbar_extension.P0": 0.05, "P3.thorax_extension.P0": 0.05}
+
+
+def vas_scale(f: float) -> dict:
+    """A ``[search] scale`` table: the rise state's VAS pre-activation and gains times f
+    (the unloaded chains' hand change)."""
+    return {r"^P2\.VAS\.(C0|KL|KV|KF)$": f}
+
+
 HOLD_STAGES = {"TP_low_r4140": {
     "hold": (("P3",), 4.0, (), {}), "hold35": (("P3",), 3.5, (), {}),
     "balance": (("P3",), 3.5, (BALANCE_LATE,), {}),
@@ -373,6 +381,10 @@ _LOW_SEATS = [0.414, 0.417]
 #: sided run's arms) that scored best (15458; AP_low's solution with the curriculum's 25973)
 AC_TP_ARMS = "../init/AC_normal_from_TP_unloaded_run1_best.par"
 _AC_ARM_SEARCH = {"arms_from": AC_ARMS, "arm_states": ["P1", "P2", "P3"], "arm_std": 0.1}
+#: AC_unloaded from AC_normal's best: the rise and stand states, the trunk targets, the
+#: per-side arms (std 0.05)
+_AC_UNLOADED_SEARCH = {"states": ["P2", "P3"], "std": TRUNK_STDS,
+                       "arm_states": ["P1", "P2", "P3"], "arm_std": 0.05}
 TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
                                          {"quiet_arms": True, "arm_std": 0.1}),
                    ("AS", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
@@ -392,14 +404,18 @@ TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par
                                             _AC_ARM_SEARCH),
                    ("AC", "unloaded", "TP_unloaded"): (
                        None, "../init/AC_normal_from_TP_unloaded_run1_best.par",
-                       {"states": ["P2", "P3"], "std": TRUNK_STDS,
-                        "arm_states": ["P1", "P2", "P3"], "arm_std": 0.05}),
+                       _AC_UNLOADED_SEARCH),
                    ("AC", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
                                          {"arms_from": AC_TP_ARMS, "arm_std": 0.1}),
                    ("AC", "low", "AP"): (_LOW_SEATS, "../init/AP_low_from_TP_run4_best.par",
                                          {"arms_from": "../init/AC_normal_sided_run1_best.par",
                                           "arm_std": 0.1})}
 TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
+#: the crossed arms' peak-deviation measures (AC's "keeps the arms crossed" reads the largest)
+_AC_ARM_PEAKS = {f"{d}_{s}_peak": 50.0 for d in ARM_DOFS for s in "rl"}
+#: AC's transfers charge each arm's leg contact on its own (ARM_ON_LEGS, TRANSFER_ADDED)
+#: instead of both arms' sum, and the lowest pelvis 9000
+_AC_TRANSFER_WEIGHTS = {"arms_on_legs": None, "stands_through": 9000.0}
 #: measure weights changed: AS_low_from_TP_run1 (60 generations at arms_on_legs' 300 per
 #: BW) stood by pushing 1.5 BW on the thighs, TP's strategy; a term that must reach zero
 #: has to dominate the fitness while it is not zero (TP_low's flight, ground2).  AP from
@@ -414,18 +430,15 @@ TRANSFER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 100}
 #: run 4 (no arm support): the lowest pelvis height as run 4 weighed it, the arm swing
 #: (squared shortfall below 40 deg, deg^2) 5x AS_normal's 0.2, so that still arms (3900
 #: deg^2, 3900 per arm and seat) cost about what a fall does
-#: the crossed arms' peak-deviation measures (AC's "keeps the arms crossed" reads the largest)
-_AC_ARM_PEAKS = {f"{d}_{s}_peak": 50.0 for d in ARM_DOFS for s in "rl"}
-_AC_FROM_TP_WEIGHTS = {"arms_on_legs": None, "stands_through": 9000.0}
 TRANSFER_WEIGHTS = {("AS", "low", "TP"): {"arms_on_legs": 3000.0},
                     ("AC", "normal", "AS_low"): {"arms_on_legs": 20000.0,
                                                  "stands_through": 9000.0},
-                    ("AC", "normal", "TP_unloaded"): _AC_FROM_TP_WEIGHTS,
-                    ("AC", "normal", "TP"): _AC_FROM_TP_WEIGHTS,
-                    ("AC", "low", "TP"): _AC_FROM_TP_WEIGHTS,
-                    ("AC", "low", "AP"): _AC_FROM_TP_WEIGHTS,
+                    ("AC", "normal", "TP_unloaded"): _AC_TRANSFER_WEIGHTS,
+                    ("AC", "normal", "TP"): _AC_TRANSFER_WEIGHTS,
+                    ("AC", "low", "TP"): _AC_TRANSFER_WEIGHTS,
+                    ("AC", "low", "AP"): _AC_TRANSFER_WEIGHTS,
                     ("AC", "unloaded", "TP_unloaded"): dict(
-                        _AC_FROM_TP_WEIGHTS, trunk_upright=30.0, **_AC_ARM_PEAKS),
+                        _AC_TRANSFER_WEIGHTS, trunk_upright=30.0, **_AC_ARM_PEAKS),
                     ("AS", "low", "AP"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
                                           "arm_swing_r": 1.0, "arm_swing_l": 1.0},
                     ("AP", "low", "TP"): {"arms_on_legs": 3000.0, "stands_through": 9000.0,
@@ -496,9 +509,7 @@ REFINED_TRANSFERS = {("AC", "unloaded", "TP_unloaded"): {
     # as the other unloaded chains halved them: on generation 34's best x 0.8 stood with
     # the knee measure's peak 7.9 instead of 8.3 BW.  Same objective as the run before.
     "vas": ("../init/AC_unloaded_from_TP_unloaded_run1_best.par",
-            {"scale": {r"^P2\.VAS\.(C0|KL|KV|KF)$": 0.8}, "states": ["P2", "P3"],
-             "std": TRUNK_STDS, "arm_states": ["P1", "P2", "P3"], "arm_std": 0.05},
-            0.2, {}, ())},
+            dict(_AC_UNLOADED_SEARCH, scale=vas_scale(0.8)), 0.2, {}, ())},
                      ("AC", "low", "AP"): {
     # run 1's best rises to 0.886 m at 1.6 s and sinks from 1.7 s: the rise and stand
     # states, the durations and the trunk targets, the extrapolated mass centre over the
@@ -536,16 +547,15 @@ REFINED_TRANSFERS = {("AC", "unloaded", "TP_unloaded"): {
 #: turns inwards to its 90 deg limit.  "sided" gives the arm muscles per-side parameters
 #: ([controller] per_side_limbs; the legs and trunk stay symmetric), both sides starting
 #: from the curriculum's best, and charges each arm's contact with the legs on its own.
-#: scenario -> stage -> (start, weights, sigma, the [search] section[, controller keys,
-#: added measures]); a weight of None drops the measure
+#: (the per-side parameters are AC's controller's, CONTROLLER)
+#: scenario -> stage -> (start, weights, sigma, the [search] section[, added measures]); a
+#: weight of None drops the measure
 REWEIGHED_STAGES = {"AC_normal": {
     "clear": ("../init/AC_normal_stand_best.par", {"arms_on_legs": 20000.0}, 0.15, {}),
     "hold": ("../init/AC_normal_stand_best.par", {"arms_on_legs": 20000.0}, 0.3,
              {"arm_states": ["P1", "P2", "P3"], "arm_std": 0.1}),
-    "sided": ("../init/AC_normal_stand_best.par",
-              {"arms_on_legs": None, "stands_through": 9000.0}, 0.3,
-              {"arm_states": ["P1", "P2", "P3"], "arm_std": 0.1},
-              {"per_side_limbs": ["upper"]}, ARM_ON_LEGS)}}
+    "sided": ("../init/AC_normal_stand_best.par", _AC_TRANSFER_WEIGHTS, 0.3,
+              {"arm_states": ["P1", "P2", "P3"], "arm_std": 0.1}, ARM_ON_LEGS)}}
 
 
 def reweighed(measures, weights: dict) -> list:
@@ -556,11 +566,10 @@ def reweighed(measures, weights: dict) -> list:
 
 
 def reweighed_stage(sc, stage: str, start: str, weights: dict, sigma: float, search: dict,
-                    controller=None, added=()):
+                    added=()):
     measures = reweighed(sc.measures, weights) + [dict(m) for m in added]
     return sc.with_changes(name=f"{sc.name}_{stage}", measures=measures, search=dict(search),
-                           controller={"init": start, "use_init_std": False,
-                                       **(controller or {})},
+                           controller={"init": start, "use_init_std": False},
                            optimizer=dict(TRANSFER_OPTIMIZER, sigma=sigma))
 
 

@@ -153,10 +153,11 @@ class _Wiring:
         lin, const, prod = [], [], []        # (state, row, tap_key, name, sign) ...
         dof = lay.dof_names.index
         shared = symmetric_name if lay.symmetric else (lambda x: x)
+        per_side = {m for m in lay.muscles
+                    if lay.pathways.for_muscle(m).limb in lay.per_side_limbs}
 
         def sname(m):
-            limb = lay.pathways.for_muscle(m).limb if m in lay.muscles else None
-            return m if limb in lay.per_side_limbs else shared(m)
+            return m if m in per_side else shared(m)
 
         def par(name, prior_key, category):
             self.specs.setdefault(name, priors[prior_key])
