@@ -509,7 +509,16 @@ REFINED_TRANSFERS = {("AC", "unloaded", "TP_unloaded"): {
     # as the other unloaded chains halved them: on generation 34's best x 0.8 stood with
     # the knee measure's peak 7.9 instead of 8.3 BW.  Same objective as the run before.
     "vas": ("../init/AC_unloaded_from_TP_unloaded_run1_best.par",
-            dict(_AC_UNLOADED_SEARCH, scale=vas_scale(0.8)), 0.2, {}, ())},
+            dict(_AC_UNLOADED_SEARCH, scale=vas_scale(0.8)), 0.2, {}, ()),
+    # the "vas" stage's best (the shipped AC_unloaded, 6.23 BW) peaks at the state
+    # transition alone (1.135 s; 2.5 BW at 1.1 s, 5.4 at 1.2 s, under 3 BW from 1.4 s): its
+    # VAS x 0.9-0.8 by hand cut the peak only to 6.0 BW and sank the pelvis, so the lean and
+    # rise states and their durations are searched with the knee penalty weighed 3x, the
+    # stand state held
+    "knee": ("../results/AC_unloaded/best.par",
+             {"states": ["P1", "P2"], "parameters": _DURATIONS, "std": {}, "arm_std": 0.05},
+             0.2,
+             {"knee_load": 30.0}, ())},
                      ("AC", "low", "AP"): {
     # run 1's best rises to 0.886 m at 1.6 s and sinks from 1.7 s: the rise and stand
     # states, the durations and the trunk targets, the extrapolated mass centre over the
