@@ -259,7 +259,11 @@ ROBUST_LADDERS = {
     "AP": ((0.49, 0.4825, 0.475, 0.4675, 0.46, 0.4525, 0.445, 0.4375) + _BELOW_435,
            "../init/AP_low_490_stand_best.par"),
     "AS": ((0.49, 0.4825, 0.475, 0.4675, 0.46, 0.4525, 0.445, 0.4375) + _BELOW_435,
-           "../init/AS_low_490_stand_best.par")}
+           "../init/AS_low_490_stand_best.par"),
+    # AC: from AC_low_490's best (every parameter from AC_normal's solution); its next
+    # 2.5 cm step (AC_low_465, 27 generations) found nothing that stood
+    "AC": ((0.49, 0.4825, 0.475, 0.4675, 0.46, 0.4525, 0.445, 0.4375) + _BELOW_435,
+           "../init/AC_low_490_best.par")}
 ROBUST_LADDER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 20}
 #: below 0.435 m, searching every parameter of a TP step for 30-100 generations found
 #: nothing that stood, where the stand state alone (0.43125 m), or the rise and stand
