@@ -31,7 +31,7 @@ def test_steps_run_from_first_to_last_in_ladder_order(tool):
     assert tool.steps("TP", 4312, 4238) == ["TP_low_r4312", "TP_low_r4275", "TP_low_r4238"]
     assert tool.steps("AP", 4140, 4140) == ["AP_low_r4140"]
     assert tool.steps("TP", 4200) == ["TP_low_r4200", "TP_low_r4170", "TP_low_r4140"]
-    for strategy, first in (("TP", 4312), ("AP", 4825), ("AS", 4825)):
+    for strategy, first in (("TP", 4312), ("AP", 4825), ("AS", 4825), ("AC", 4825)):
         names = tool.steps(strategy, first, 4140)
         assert names[0] == f"{strategy}_low_r{first}" and names[-1] == f"{strategy}_low_r4140"
         for name in names:
@@ -39,8 +39,8 @@ def test_steps_run_from_first_to_last_in_ladder_order(tool):
             assert (REPO / "studies/sts3d/stages" / f"{name}_stand.toml").is_file()
     with pytest.raises(SystemExit, match="no ladder step r4300"):
         tool.steps("TP", 4300, 4140)
-    with pytest.raises(SystemExit, match="no seat ladder for 'AC'"):
-        tool.steps("AC", 4312, 4140)
+    with pytest.raises(SystemExit, match="no seat ladder for 'XY'"):
+        tool.steps("XY", 4312, 4140)
 
 
 def test_stands_needs_every_seat_up_and_no_fall(tool):
@@ -140,3 +140,9 @@ def test_a_step_searches_stand_then_rise_and_stand_then_everything_then_stand(
     with pytest.raises(SystemExit, match="TP_low_r4275: no candidate stands"):
         tool.run_step("TP_low_r4275", tmp_path / "prev.par", 40, 2)
     assert len(runs) == 4
+    # the whole step first (--whole-first): from the step's start, the state stage after
+    starts.clear(), runs.clear()
+    stands_in = "TP_low_r4275"
+    assert tool.run_step("TP_low_r4275", tmp_path / "prev.par", 40, 2, before=()) == \
+        tmp_path / "results" / "TP_low_r4275" / "best.par"
+    assert [r[1] for r in runs] == ["TP_low_r4275"] and starts == []

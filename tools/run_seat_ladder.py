@@ -120,13 +120,18 @@ def _state_stages(name: str, start: Path, stages, max_generations: int, workers:
     return None
 
 
-def run_step(name: str, init: Path, max_generations: int, workers: int, log=print) -> Path:
-    """One ladder step from ``init``; returns the best .par that stands (SystemExit if none)."""
+def run_step(name: str, init: Path, max_generations: int, workers: int, log=print,
+             before=BEFORE_WHOLE) -> Path:
+    """One ladder step from ``init``; returns the best .par that stands (SystemExit if none).
+    ``before``: the state stages searched before the whole step (none: the whole step
+    from ``init``)."""
     from stsbio.scenario import load_scenario
-    found = _state_stages(name, init, BEFORE_WHOLE, max_generations, workers, log)
-    if found is not None:
-        return found
-    start = STUDY / "results" / f"{name}_{BEFORE_WHOLE[-1]}" / "best.par"
+    start = init
+    if before:
+        found = _state_stages(name, init, before, max_generations, workers, log)
+        if found is not None:
+            return found
+        start = STUDY / "results" / f"{name}_{before[-1]}" / "best.par"
     whole = load_scenario(STUDY / "stages" / f"{name}.toml")
     whole = whole.with_changes(controller={"init": str(start.resolve())})
     full = STUDY / "results" / name
@@ -149,11 +154,16 @@ def main(argv=None) -> None:
     p.add_argument("--init", type=Path, required=True, help="the first step's start .par")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--max-generations", type=int, default=40)
+    p.add_argument("--whole-first", action="store_true",
+                   help="search every parameter first, the state stages only after (AC: its "
+                        "0.4825 m stand stage moved 1516 -> 1499 in 15 generations, its "
+                        "stand collapsing whatever P3 did)")
     a = p.parse_args(argv)
     init = a.init
     for name in steps(a.strategy, a.first, a.last):
         init = run_step(name, init, a.max_generations, a.workers,
-                        log=lambda s: print(s, flush=True))
+                        log=lambda s: print(s, flush=True),
+                        before=() if a.whole_first else BEFORE_WHOLE)
         print(f"{name}: stands; best {init}", flush=True)
 
 
