@@ -632,6 +632,20 @@ def hold_stage(sc, stage: str, duration: float, added=(), weights=None, states=(
                              search={"states": list(states), "std": dict(trunk)})
 
 
+#: AC's ladder below 0.4825 m: the fall's time weighed 20x (Survival 6000).  Its steps' every
+#: falling candidate scores the same stands_through (the whole shortfall), so the search
+#: only sees when it falls through Survival's 300 per 3 s: at 0.4825 m one candidate of
+#: generation 15 stood by chance (the population's median stayed near 3000, both seats
+#: falling); at 0.475 m nothing in 50 generations, every best falling at 2.5 s.
+LADDER_SURVIVAL = {"AC": (0.48, 6000.0)}
+
+
+def _ladder_measures(low, strategy: str, h: float) -> list:
+    below, weight = LADDER_SURVIVAL.get(strategy, (0.0, None))
+    return [dict(m, weight=weight) if m["type"] == "Survival" and h < below else dict(m)
+            for m in low.measures]
+
+
 def robust_ladder(low, strategy: str) -> list:
     seats, init = ROBUST_LADDERS[strategy]
     out, above = [], seats[0]
@@ -640,7 +654,8 @@ def robust_ladder(low, strategy: str) -> list:
         out.append(low.with_changes(
             name=name, chair={"seat": "normal", "seat_heights": [h, above]},
             pose={"strategy": strategy, "seat": "normal"},
-            controller={"init": init}, optimizer=ROBUST_LADDER_OPTIMIZER))
+            controller={"init": init}, optimizer=ROBUST_LADDER_OPTIMIZER,
+            measures=_ladder_measures(low, strategy, h)))
         init, above = f"../results/{name}/best.par", h
     return out
 
