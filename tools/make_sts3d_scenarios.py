@@ -260,10 +260,11 @@ ROBUST_LADDERS = {
            "../init/AP_low_490_stand_best.par"),
     "AS": ((0.49, 0.4825, 0.475, 0.4675, 0.46, 0.4525, 0.445, 0.4375) + _BELOW_435,
            "../init/AS_low_490_stand_best.par"),
-    # AC: from AC_low_490's best (every parameter from AC_normal's solution); its next
-    # 2.5 cm step (AC_low_465, 27 generations) found nothing that stood
+    # AC: from AC_low_490's best (every parameter from AC_normal's solution; committed as
+    # init/AC_low_490_best.par, which the ladder's first run started from); its next 2.5 cm
+    # step (AC_low_465, 27 generations) found nothing that stood
     "AC": ((0.49, 0.4825, 0.475, 0.4675, 0.46, 0.4525, 0.445, 0.4375) + _BELOW_435,
-           "../init/AC_low_490_best.par")}
+           "../results/AC_low_490/best.par")}
 ROBUST_LADDER_OPTIMIZER = {"popsize": 32, "sigma": 0.3, "max_generations": 20}
 #: below 0.435 m, searching every parameter of a TP step for 30-100 generations found
 #: nothing that stood, where the stand state alone (0.43125 m), or the rise and stand
@@ -638,6 +639,9 @@ def hold_stage(sc, stage: str, duration: float, added=(), weights=None, states=(
 #: generation 15 stood by chance (the population's median stayed near 3000, both seats
 #: falling); at 0.475 m nothing in 50 generations, every best falling at 2.5 s.
 LADDER_SURVIVAL = {"AC": (0.48, 6000.0)}
+#: generations per step where a ladder's steps need more than ROBUST_LADDER_OPTIMIZER's
+#: (``stsbio study --optimize`` runs each step for its own; AC_low_r4750 stood at 74)
+LADDER_GENERATIONS = {"AC": 80}
 
 
 def _ladder_measures(low, strategy: str, h: float) -> list:
@@ -654,8 +658,9 @@ def robust_ladder(low, strategy: str) -> list:
         out.append(low.with_changes(
             name=name, chair={"seat": "normal", "seat_heights": [h, above]},
             pose={"strategy": strategy, "seat": "normal"},
-            controller={"init": init}, optimizer=ROBUST_LADDER_OPTIMIZER,
-            measures=_ladder_measures(low, strategy, h)))
+            controller={"init": init}, measures=_ladder_measures(low, strategy, h),
+            optimizer=dict(ROBUST_LADDER_OPTIMIZER, max_generations=LADDER_GENERATIONS.get(
+                strategy, ROBUST_LADDER_OPTIMIZER["max_generations"]))))
         init, above = f"../results/{name}/best.par", h
     return out
 
