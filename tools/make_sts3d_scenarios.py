@@ -519,7 +519,8 @@ REFINED_TRANSFERS = {("AC", "unloaded", "TP_unloaded"): {
     # transition alone (1.135 s; 2.5 BW at 1.1 s, 5.4 at 1.2 s, under 3 BW from 1.4 s): its
     # VAS x 0.9-0.8 by hand cut the peak only to 6.0 BW and sank the pelvis, so the lean and
     # rise states and their durations are searched with the knee penalty weighed 3x, the
-    # stand state held
+    # stand state held (27 generations: nothing better than its start, almost every change
+    # to the lean falling; curriculum/runs/README.md)
     "knee": ("../results/AC_unloaded/best.par",
              {"states": ["P1", "P2"], "parameters": _DURATIONS, "std": {}, "arm_std": 0.05},
              0.2,

@@ -18,6 +18,9 @@ until one stands:
 4. its stand stage again from the whole step's best (stages/<S>_low_r<h>_restand.toml;
    TP_low_r4200: the whole step's best did not fall, but sank to 0.748 m).
 
+``--whole-first`` skips 1 and 2 (AC's ladder: at 0.4825 m its stand stage hardly moved,
+the stand collapsing whatever P3 did, where every parameter stood within 20 generations).
+
 The state stages' starts are written by tools/make_state_search_init.py (the trunk motors'
 targets with std 0.05 rad) and run with sigma 0.5 (0.4 for TP_low_r4275's rise-and-stand
 stage, which ran by hand before this tool had it).
