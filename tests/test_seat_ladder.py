@@ -146,3 +146,15 @@ def test_a_step_searches_stand_then_rise_and_stand_then_everything_then_stand(
     assert tool.run_step("TP_low_r4275", tmp_path / "prev.par", 40, 2, before=()) == \
         tmp_path / "results" / "TP_low_r4275" / "best.par"
     assert [r[1] for r in runs] == ["TP_low_r4275"] and starts == []
+
+
+def test_study_runs_ac_low_down_its_whole_ladder(tool):
+    """study.toml's AC_low stages (what ``stsbio study --optimize`` runs) are AC_low_490 and
+    then every step of AC's ladder, in order, so the list cannot drift from ROBUST_LADDERS."""
+    import tomllib
+    study = tomllib.loads((REPO / "studies/sts3d/study.toml").read_text())
+    cond = next(c for c in study["conditions"]
+                if (c["strategy"], c["condition"]) == ("AC", "low"))
+    ladder = tool.steps("AC", 4825)
+    assert cond["stages"] == ["stages/AC_low_490.toml"] + [f"stages/{n}.toml" for n in ladder]
+    assert ladder[-1] == "AC_low_r4140"

@@ -575,8 +575,10 @@ REWEIGHED_STAGES = {"AC_normal": {
 
 def reweighed(measures, weights: dict) -> list:
     """``measures`` (scenario measure tables) with the named ones' weights replaced
-    (None: left out)."""
-    out = [dict(m, weight=weights.get(m.get("name"), m["weight"])) for m in measures]
+    (None: left out); a measure without a name goes by its type (``Survival``), as the
+    optimizer's results name it."""
+    out = [dict(m, weight=weights.get(m.get("name", m["type"]), m["weight"]))
+           for m in measures]
     return [m for m in out if m["weight"] is not None]
 
 
@@ -647,8 +649,7 @@ LADDER_GENERATIONS = {"AC": 80}
 
 def _ladder_measures(low, strategy: str, h: float) -> list:
     below, weight = LADDER_SURVIVAL.get(strategy, (0.0, None))
-    return [dict(m, weight=weight) if m["type"] == "Survival" and h < below else dict(m)
-            for m in low.measures]
+    return reweighed(low.measures, {"Survival": weight} if h < below else {})
 
 
 def robust_ladder(low, strategy: str) -> list:
