@@ -146,6 +146,26 @@ def test_a_step_searches_stand_then_rise_and_stand_then_everything_then_stand(
     assert tool.run_step("TP_low_r4275", tmp_path / "prev.par", 40, 2, before=()) == \
         tmp_path / "results" / "TP_low_r4275" / "best.par"
     assert [r[1] for r in runs] == ["TP_low_r4275"] and starts == []
+    # again: the whole step once more from its best, then the stand state from that one's best
+    inits = []
+    real_until = until_standing
+
+    def until_standing(scenario, folder, max_generations, workers, log):
+        inits.append(scenario["controller"]["init"])
+        return real_until(scenario, folder, max_generations, workers, log)
+    monkeypatch.setattr(tool, "until_standing", until_standing)
+    runs.clear()
+    stands_in = "TP_low_r4275_again"
+    assert tool.run_step("TP_low_r4275", tmp_path / "prev.par", 40, 2, before=(),
+                         again=True) == tmp_path / "results" / "TP_low_r4275_again" / "best.par"
+    assert [r[:2] for r in runs] == [("TP_low_r4275", "TP_low_r4275"),
+                                     ("TP_low_r4275_again", "TP_low_r4275_again")]
+    assert runs[1][2] == 0.3 and inits[1] == str(tmp_path / "results/TP_low_r4275/best.par")
+    starts.clear(), runs.clear(), inits.clear()
+    stands_in = "TP_low_r4275_restand"
+    tool.run_step("TP_low_r4275", tmp_path / "prev.par", 40, 2, before=(), again=True)
+    assert [r[1] for r in runs] == ["TP_low_r4275", "TP_low_r4275_again", "TP_low_r4275_restand"]
+    assert starts == [("TP_low_r4275_restand", ("P3",))]
 
 
 def test_study_runs_ac_low_down_its_whole_ladder(tool):

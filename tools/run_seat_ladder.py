@@ -15,6 +15,8 @@ until one stands:
 2. its rise-and-stand stage (stages/<S>_low_r<h>_risestand.toml: P2 and P3; TP_low_r4275,
    where P3 alone and then every parameter had found nothing in 40 generations each);
 3. the whole step (stages/<S>_low_r<h>.toml: every parameter, the step's sigma);
+   (``--again``: if it does not stand, the whole step once more from its best, with a
+   fresh sigma, in results/<step>_again);
 4. its stand stage again from the whole step's best (stages/<S>_low_r<h>_restand.toml;
    TP_low_r4200: the whole step's best did not fall, but sank to 0.748 m).
 
@@ -124,10 +126,11 @@ def _state_stages(name: str, start: Path, stages, max_generations: int, workers:
 
 
 def run_step(name: str, init: Path, max_generations: int, workers: int, log=print,
-             before=BEFORE_WHOLE) -> Path:
+             before=BEFORE_WHOLE, again: bool = False) -> Path:
     """One ladder step from ``init``; returns the best .par that stands (SystemExit if none).
     ``before``: the state stages searched before the whole step (none: the whole step
-    from ``init``)."""
+    from ``init``); ``again``: if the whole step does not stand, search it once more from
+    its best with the step's sigma (results/<step>_again) before the state stage."""
     from stsbio.scenario import load_scenario
     start = init
     if before:
@@ -140,6 +143,13 @@ def run_step(name: str, init: Path, max_generations: int, workers: int, log=prin
     full = STUDY / "results" / name
     if until_standing(whole, full, max_generations, workers, log):
         return full / "best.par"
+    if again:
+        second = STUDY / "results" / f"{name}_again"
+        whole = whole.with_changes(name=f"{name}_again",
+                                   controller={"init": str((full / "best.par").resolve())})
+        if until_standing(whole, second, max_generations, workers, log):
+            return second / "best.par"
+        full = second
     found = _state_stages(name, full / "best.par", AFTER_WHOLE, max_generations, workers, log)
     if found is not None:
         return found
@@ -161,12 +171,17 @@ def main(argv=None) -> None:
                    help="search every parameter first, the state stages only after (AC: its "
                         "0.4825 m stand stage moved 1516 -> 1499 in 15 generations, its "
                         "stand collapsing whatever P3 did)")
+    p.add_argument("--again", action="store_true",
+                   help="a whole step that does not stand is searched once more from its "
+                        "best with a fresh sigma (AC_low_r4675: stuck 15 mm short for 40 "
+                        "generations at sigma 0.13, it stood 36 generations after a restart "
+                        "at 0.3)")
     a = p.parse_args(argv)
     init = a.init
     for name in steps(a.strategy, a.first, a.last):
         init = run_step(name, init, a.max_generations, a.workers,
                         log=lambda s: print(s, flush=True),
-                        before=() if a.whole_first else BEFORE_WHOLE)
+                        before=() if a.whole_first else BEFORE_WHOLE, again=a.again)
         print(f"{name}: stands; best {init}", flush=True)
 
 
