@@ -647,9 +647,19 @@ LADDER_SURVIVAL = {"AC": (0.48, 6000.0)}
 LADDER_GENERATIONS = {"AC": 80}
 
 
+#: AC's ladder below 0.465 m also charges a fall in progress (CAPTURE_LATE: the
+#: extrapolated mass centre outside the feet from 2 s): AC_low_r4600's best after 130
+#: generations survived to 3 s on both seats but was toppling as the simulation ended
+#: (pelvis 0.943 m at 2.0 s, 0.805 m at 3.0 s), which no 3 s measure saw
+LADDER_CAPTURE = {"AC": 0.465}
+
+
 def _ladder_measures(low, strategy: str, h: float) -> list:
     below, weight = LADDER_SURVIVAL.get(strategy, (0.0, None))
-    return reweighed(low.measures, {"Survival": weight} if h < below else {})
+    measures = reweighed(low.measures, {"Survival": weight} if h < below else {})
+    if h < LADDER_CAPTURE.get(strategy, 0.0):
+        measures.append(dict(CAPTURE_LATE))
+    return measures
 
 
 def robust_ladder(low, strategy: str) -> list:
