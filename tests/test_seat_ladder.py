@@ -178,3 +178,26 @@ def test_study_runs_ac_low_down_its_whole_ladder(tool):
     ladder = tool.steps("AC", 4825)
     assert cond["stages"] == ["stages/AC_low_490.toml"] + [f"stages/{n}.toml" for n in ladder]
     assert ladder[-1] == "AC_low_r4140"
+
+
+def test_ac_ladder_weighs_the_fall_and_charges_a_fall_in_progress_below_its_thresholds():
+    """The committed stage files of AC's ladder carry the generator's LADDER_SURVIVAL and
+    LADDER_CAPTURE: Survival 6000 below 0.48 m, capture_late (extrapolated mass centre over
+    the feet from 2 s) below 0.465 m, and neither above."""
+    import tomllib
+    gen = load("tools/make_sts3d_scenarios.py")
+    below_survival, weight = gen.LADDER_SURVIVAL["AC"]
+    low = tomllib.loads((REPO / "studies/sts3d/AC_low.toml").read_text())
+    base_weight = next(m["weight"] for m in low["measures"] if m["type"] == "Survival")
+    assert base_weight != weight
+    for h in gen.ROBUST_LADDERS["AC"][0][1:]:
+        name = f"AC_low_r{round(h * 10000)}"
+        sc = tomllib.loads((REPO / "studies/sts3d/stages" / f"{name}.toml").read_text())
+        by_name = {m.get("name", m["type"]): m for m in sc["measures"]}
+        assert by_name["Survival"]["weight"] == (weight if h < below_survival else base_weight), name
+        capture = by_name.get("capture_late")
+        if h < gen.LADDER_CAPTURE["AC"]:
+            assert capture is not None and capture["extrapolated"] is True, name
+            assert capture["start_time"] == 2.0 and capture["type"] == "BalanceOverFeet"
+        else:
+            assert capture is None, name
