@@ -164,3 +164,31 @@ def test_arm_parameters_are_found_with_or_without_a_side(name, arm):
     from stsbio.control.search_space import ARM_C0, ARM_GAIN
     assert bool(ARM_C0.match(name)) is (arm and name.endswith(".C0"))
     assert bool(ARM_GAIN.match(name)) is (arm and "-" in name)
+
+
+def test_hold_arms_holds_every_arm_parameter_and_searches_the_rest():
+    p = ParameterSet(["P1.duration", "P1.VAS.KL", "P1.TRIL_r.C0", "P2.TRIL_l-BICL_l.KL",
+                      "P2.DEL1_r-pelvis_tilt.KP", "P2.GMAX.KF"],
+                     mean=[0.5, 1.0, 0.3, 0.2, 0.1, 0.4], std=[0.05] + [0.1] * 5,
+                     min=[-np.inf] * 6, max=[np.inf] * 6)
+    r = restrict(p.copy(), hold_arms=True)
+    assert list(r.std) == [0.05, 0.1, 0.0, 0.0, 0.0, 0.1]   # durations still searched
+    s = restrict(p.copy(), states=("P2",), hold_arms=True)
+    assert list(s.std) == [0.0, 0.0, 0.0, 0.0, 0.0, 0.1]
+    for bad in ({"arm_states": ("P1",)}, {"arm_std": 0.1}):
+        with pytest.raises(SearchSpaceError, match="hold_arms"):
+            restrict(p.copy(), hold_arms=True, **bad)
+    with pytest.raises(SearchSpaceError, match="not a searched parameter"):
+        restrict(p.copy(), hold_arms=True, stds={"P1.TRIL_r.C0": 0.2})
+
+
+def test_declared_hold_arms_searches_only_the_legs_and_trunk_of_a_crossed_arm_step():
+    sc = load_scenario(STUDY / "stages" / "AC_low_490.toml")
+    assert "hold_arms" not in sc.to_toml()                 # a default the files leave out
+    held = sc.with_changes(search={"hold_arms": True})
+    assert "hold_arms = true" in held.to_toml()
+    free, t = build(sc).template, build(held).template
+    arms = [bool(ARM_PARAMETER.match(n)) for n in t.names]
+    assert sum(arms) > len(arms) / 2                        # per-side crossed arms
+    assert all((s == 0.0) == a for s, a, f in zip(t.std, arms, free.std) if f > 0)
+    assert list(t.mean) == list(free.mean)                  # the start is unchanged

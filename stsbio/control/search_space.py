@@ -15,6 +15,9 @@ A scenario's ``[search]`` section (every key optional)::
                                # arm reflexes on this rise
     quiet_arms = false         # start with the arm muscles' antagonist and trunk feedback
                                # off and their pre-activations QUIET_C0
+    hold_arms = false          # hold every arm-muscle parameter at the start (searched:
+                               # every other parameter, or what the keys above name): AC's
+                               # crossed arms are 1380 of its 1814 parameters
 
 This is how the 3-D study's warm starts were made by hand (the thesis tuned its initial
 VAS and GMAX gains by hand too, 3.4): a scenario that says it can be rerun from the best
@@ -24,7 +27,8 @@ that ``stsbio study --optimize`` replays a whole chain of runs.
 Order: ``arms_from``, ``scale``, then ``quiet_arms``, change the start (``init``) before the
 template takes its values; ``states``/``arm_states`` then hold every other parameter (std 0),
 ``arm_std`` sets the searched arm parameters' std, and ``std`` single ones (each must be
-searched).
+searched); ``hold_arms`` last holds every arm parameter (it cannot go with ``arm_states``
+or ``arm_std``, which search them).
 """
 from __future__ import annotations
 
@@ -99,11 +103,15 @@ def quiet_arms(par: ParameterSet) -> ParameterSet:
 
 def restrict(template: ParameterSet, states=(), arm_states=(), stds=None,
              arm_std: Optional[float] = None, known_states=None,
-             parameters=()) -> ParameterSet:
+             parameters=(), hold_arms: bool = False) -> ParameterSet:
     """Hold (std 0) every parameter but the ``states``' (durations held too: they belong to
     the states they end), the ``arm_states``' arm-muscle ones and the named ``parameters``,
     when any is given; then the searched arm parameters get ``arm_std`` and single ones
-    their ``stds``.  Changes ``template`` in place and returns it."""
+    their ``stds``; ``hold_arms``: every arm-muscle parameter held as well.  Changes
+    ``template`` in place and returns it."""
+    if hold_arms and (arm_states or arm_std is not None):
+        raise SearchSpaceError("hold_arms holds every arm parameter: it cannot go with "
+                               "arm_states or arm_std")
     unknown = [n for n in parameters if n not in template.names]
     if unknown:
         raise SearchSpaceError(f"parameters: no parameter {unknown[0]!r}")
@@ -129,6 +137,10 @@ def restrict(template: ParameterSet, states=(), arm_states=(), stds=None,
         for i, name in enumerate(template.names):
             if template.std[i] > 0 and ARM_PARAMETER.match(name):
                 template.std[i] = arm_std
+    if hold_arms:
+        for i, name in enumerate(template.names):
+            if ARM_PARAMETER.match(name):
+                template.std[i] = 0.0
     for name, std in (stds or {}).items():
         if name not in template.names or not template.std[template.names.index(name)] > 0:
             raise SearchSpaceError(f"std {name}: not a searched parameter")
@@ -148,13 +160,15 @@ class SearchSpace:
     scale: Mapping[str, float] = field(default_factory=dict)
     quiet_arms: bool = False
     arms_from: Optional[str] = None
+    hold_arms: bool = False
 
     @classmethod
     def from_section(cls, section: Mapping) -> "SearchSpace":
         return cls(tuple(section.get("states") or ()), tuple(section.get("arm_states") or ()),
                    tuple(section.get("parameters") or ()), dict(section.get("std") or {}),
                    section.get("arm_std"), dict(section.get("scale") or {}),
-                   bool(section.get("quiet_arms")), section.get("arms_from"))
+                   bool(section.get("quiet_arms")), section.get("arms_from"),
+                   bool(section.get("hold_arms")))
 
     @property
     def changes_start(self) -> bool:
@@ -172,4 +186,4 @@ class SearchSpace:
     def apply(self, template: ParameterSet, known_states=None) -> ParameterSet:
         """Hold and widen ``template``'s stds as the section says (in place)."""
         return restrict(template, self.states, self.arm_states, self.std, self.arm_std,
-                        known_states, self.parameters)
+                        known_states, self.parameters, self.hold_arms)

@@ -77,7 +77,7 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
                    "init_std_factor": 1.0, "init_std_offset": 0.0, "control_step": 0.001,
                    "priors": {}, "states": ["P1", "P2"]},
     "search": {"states": [], "arm_states": [], "parameters": [], "std": {}, "arm_std": None,
-               "scale": {}, "quiet_arms": False, "arms_from": None},
+               "scale": {}, "quiet_arms": False, "arms_from": None, "hold_arms": False},
     "optimizer": {"popsize": 10, "sigma": 1.0, "seed": 1, "max_generations": 1000,
                   "min_progress": 1e-4, "min_progress_window": 500, "max_errors": None,
                   "evaluator": "process", "workers": None},
@@ -86,7 +86,7 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
 OPTIONAL_SECTIONS = ("search",)
 #: keys a file leaves out when they hold their (empty) default: added after the shipped
 #: scenarios were written, so those files keep their text
-OPTIONAL_KEYS = ("per_side_limbs",)
+OPTIONAL_KEYS = ("per_side_limbs", "hold_arms")
 _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": float,
           "joint_load_every": int, "record_every": int, "symmetric": bool,
           "use_init_std": bool, "init_use_best": bool, "init_std_factor": float, "init_std_offset": float,
@@ -95,7 +95,8 @@ _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": fl
           "posture": str, "lean_deg": float, "states": list, "arm_states": list,
           "per_side_limbs": list,
           "parameters": list,
-          "arm_std": float, "quiet_arms": bool, "arms_from": str}
+          "arm_std": float, "quiet_arms": bool, "arms_from": str,
+          "hold_arms": bool}
 
 
 @dataclass
