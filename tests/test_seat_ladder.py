@@ -181,9 +181,10 @@ def test_study_runs_ac_low_down_its_whole_ladder(tool):
 
 
 def test_ac_ladder_weighs_the_fall_and_charges_a_fall_in_progress_below_its_thresholds():
-    """The committed stage files of AC's ladder carry the generator's LADDER_SURVIVAL and
-    LADDER_CAPTURE: Survival 6000 below 0.48 m, capture_late (extrapolated mass centre over
-    the feet from 2 s) below 0.465 m, and neither above."""
+    """The committed stage files of AC's ladder carry the generator's LADDER_SURVIVAL,
+    LADDER_CAPTURE and LADDER_HOLD_ARMS: Survival 6000 below 0.48 m, capture_late
+    (extrapolated mass centre over the feet from 2 s) and the arms held below 0.465 m, and
+    none of them above."""
     import tomllib
     gen = load("tools/make_sts3d_scenarios.py")
     below_survival, weight = gen.LADDER_SURVIVAL["AC"]
@@ -201,3 +202,8 @@ def test_ac_ladder_weighs_the_fall_and_charges_a_fall_in_progress_below_its_thre
             assert capture["start_time"] == 2.0 and capture["type"] == "BalanceOverFeet"
         else:
             assert capture is None, name
+        held = sc.get("search", {}).get("hold_arms", False)
+        assert held == (h < gen.LADDER_HOLD_ARMS["AC"]), name
+        for stage in ("stand", "risestand", "restand"):   # its state stages hold them too
+            st = tomllib.loads((REPO / "studies/sts3d/stages" / f"{name}_{stage}.toml").read_text())
+            assert st.get("search", {}).get("hold_arms", False) == held, (name, stage)

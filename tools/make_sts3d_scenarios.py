@@ -652,6 +652,10 @@ LADDER_GENERATIONS = {"AC": 80}
 #: generations survived to 3 s on both seats but was toppling as the simulation ended
 #: (pelvis 0.943 m at 2.0 s, 0.805 m at 3.0 s), which no 3 s measure saw
 LADDER_CAPTURE = {"AC": 0.465}
+#: ... and searches the legs and trunk alone ([search] hold_arms: the crossed arms' 1380 of
+#: 1814 parameters held): AC_low_r4600 searched whole stalled at 339.7 for 50 generations
+#: (run 3); its legs and trunk alone went on from there (316.4 by generation 43)
+LADDER_HOLD_ARMS = {"AC": 0.465}
 
 
 def _ladder_measures(low, strategy: str, h: float) -> list:
@@ -671,6 +675,7 @@ def robust_ladder(low, strategy: str) -> list:
             name=name, chair={"seat": "normal", "seat_heights": [h, above]},
             pose={"strategy": strategy, "seat": "normal"},
             controller={"init": init}, measures=_ladder_measures(low, strategy, h),
+            search={"hold_arms": h < LADDER_HOLD_ARMS.get(strategy, 0.0)},
             optimizer=dict(ROBUST_LADDER_OPTIMIZER, max_generations=LADDER_GENERATIONS.get(
                 strategy, ROBUST_LADDER_OPTIMIZER["max_generations"]))))
         init, above = f"../results/{name}/best.par", h

@@ -23,6 +23,10 @@ until one stands:
 ``--whole-first`` skips 1 and 2 (AC's ladder: at 0.4825 m its stand stage hardly moved,
 the stand collapsing whatever P3 did, where every parameter stood within 20 generations).
 
+What each stage searches is in its file: AC's steps below 0.465 m hold the crossed arms
+(``[search] hold_arms``) and charge a fall in progress (capture_late), as
+tools/make_sts3d_scenarios.py writes them.
+
 The state stages' starts are written by tools/make_state_search_init.py (the trunk motors'
 targets with std 0.05 rad) and run with sigma 0.5 (0.4 for TP_low_r4275's rise-and-stand
 stage, which ran by hand before this tool had it).
