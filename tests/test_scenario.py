@@ -245,6 +245,51 @@ def test_seat_heights_score_every_seat_and_the_fitness_is_their_mean(short_scena
     assert "seat_heights = [0.514, 0.49]" in both.scenario.to_toml()
 
 
+def test_robust_offsets_score_each_seat_again_with_the_parameter_shifted(short_scenario):
+    """``[robust] offsets``: every seat once more per offset, the parameter shifted by it;
+    the fitness is the mean of all the runs, the scores ("<height>@<name><offset>:<m>")
+    still sum to it, and the trajectory is the first seat's unshifted run."""
+    sc = load_scenario(short_scenario)
+    obj = SimulationObjective(sc)
+    t = obj.template
+    name = "P1.RF.C0"                                       # its pre-activation
+    robust = SimulationObjective(sc.with_changes(chair={"seat_heights": [0.514, 0.49]},
+                                                 robust={"offsets": {name: [0.3]}}))
+    ev = robust.evaluate()
+    base = {n: t[n] for n in t.names}
+    shifted = dict(base, **{name: base[name] + 0.3})
+    runs = {f"{h:g}{tag}": SimulationObjective(sc.with_changes(chair={"seat_height": h}))
+            .evaluate(x) for h in (0.514, 0.49) for tag, x in (("", base),
+                                                                 (f"@{name}+0.3", shifted))}
+    assert runs["0.514"].fitness != runs[f"0.514@{name}+0.3"].fitness   # the shift matters
+    assert ev.fitness == pytest.approx(sum(r.fitness for r in runs.values()) / 4, rel=1e-12)
+    assert sum(ev.scores.values()) == pytest.approx(ev.fitness, rel=1e-12)
+    for label, r in runs.items():
+        assert ev.values[f"{label}:PelvisHeight"] == r.values["PelvisHeight"]
+    np.testing.assert_array_equal(ev.record.q, runs["0.514"].record.q)
+    again = pickle.loads(pickle.dumps(robust))
+    assert again(None)[0] == pytest.approx(ev.fitness, rel=1e-12)
+    text = robust.scenario.to_toml()
+    assert f'[robust]\noffsets = {{ "{name}" = [0.3] }}' in text
+    assert "[robust]" not in sc.to_toml()                  # an optional section
+    alone = SimulationObjective(sc.with_changes(robust={"offsets": {name: [0.3]}}))
+    assert set(alone.evaluate().values) >= {"nominal:PelvisHeight", f"nominal@{name}+0.3:PelvisHeight"}
+    with pytest.raises(ValueError, match=r"\[robust\] offsets: no controller parameter 'P9.x'"):
+        SimulationObjective(sc.with_changes(robust={"offsets": {"P9.x": [0.1]}})).evaluate()
+
+
+@pytest.mark.parametrize("offsets,match", [
+    ("{ 'P1.duration' = [] }", "non-empty list"), ("{ 'P1.duration' = [0.0] }", "non-zero"),
+    ("{ 'P1.duration' = 0.01 }", "non-empty list"), ("[0.01]", "expected dict"),
+])
+def test_bad_robust_offsets_are_refused(tmp_path, offsets, match):
+    p = tmp_path / "s.toml"
+    p.write_text(f"name='x'\n[model]\nfile='H1120_planar'\n[robust]\noffsets = {offsets}\n"
+                 "[[measures]]\ntype='Survival'\n")
+    with pytest.raises(ScenarioError, match=rf"s\.toml: \[robust\] .*{match}"):
+        load_scenario(p)
+
+
 @pytest.mark.parametrize("chair,match", [
     ("seat_heights = []", "non-empty list"),
     ("seat_heights = [0.5, -0.1]", "non-empty list"),

@@ -17,6 +17,12 @@ stands from all of them (a rise tuned to one seat falls from one 7.5 mm lower). 
 every seat, keyed ``"<height>:<measure>"``, each score divided by the number of seats
 (so that they still sum to the fitness).
 
+A scenario with ``[robust] offsets = { "P1.duration" = [-0.01] }`` is scored, on each
+seat, once more for every offset with that parameter shifted by it (a stand that only holds
+after a rise timed to within 10 ms is not one CMA-ES can move: AC_low_r4600); those runs
+are keyed ``"<height>@<parameter><offset>:<measure>"`` (``"nominal@..."`` without
+seats) and count in the mean like the seats.
+
 Termination (thesis 3.4): the run stops when the mass centre is below
 ``[simulation] fall_height`` after ``fall_after`` s (checked every 10 ms).  A run that
 stops early, falls or fails numerically is still scored: its measures read what was
@@ -65,10 +71,23 @@ class SimulationObjective:
         self.scenario = scenario
         self._setup = None
         heights = scenario["chair"].get("seat_heights")
+        offsets = scenario["robust"]["offsets"]
         #: one objective per seat of ``[chair] seat_heights`` (None: a single seat)
         self.seats = None if not heights else [
             SimulationObjective(scenario.with_changes(
-                chair={"seat_heights": None, "seat_height": h})) for h in heights]
+                chair={"seat_heights": None, "seat_height": h}, robust={"offsets": {}}))
+            for h in heights]
+        #: every run a candidate is scored by, ``(label, objective, (parameter, offset) or
+        #: None)``: each seat, then its ``[robust] offsets`` (None: a single run)
+        self.variants = None
+        if heights or offsets:
+            self.variants = []
+            for i, o in enumerate(self.seats or [SimulationObjective(
+                    scenario.with_changes(robust={"offsets": {}}))]):
+                label = f"{heights[i]:g}" if heights else "nominal"
+                self.variants.append((label, o, None))
+                self.variants += [(f"{label}@{name}{d:+g}", o, (name, d))
+                                  for name, ds in offsets.items() for d in ds]
 
     def __getstate__(self):
         return {"scenario": self.scenario}
@@ -79,8 +98,13 @@ class SimulationObjective:
     # ------------------------------------------------------------------ setup
     @property
     def setup(self):
-        if self.seats:
-            return self.seats[0].setup
+        if self.variants:
+            setup = self.variants[0][1].setup
+            unknown = [n for n in self.scenario["robust"]["offsets"] if n not in setup.template]
+            if unknown:
+                raise ValueError(f"{self.scenario.source or '<scenario>'}: [robust] offsets: "
+                                 f"no controller parameter {unknown[0]!r}")
+            return setup
         if self._setup is None:
             from .setup import build
             self._setup = build(self.scenario)
@@ -121,8 +145,8 @@ class SimulationObjective:
 
     def evaluate(self, x=None, keep_trajectory: bool = True) -> Evaluation:
         """Simulate parameters ``x`` (see :meth:`full_values`) and score them."""
-        if self.seats:
-            return self._evaluate_seats(x, keep_trajectory)
+        if self.variants:
+            return self._evaluate_variants(x, keep_trajectory)
         import time
         from ..control import ReflexController
         from ..control.closed_loop import ReflexControls
@@ -170,15 +194,23 @@ class SimulationObjective:
                           res.trajectory if keep_trajectory else None,
                           rec if keep_trajectory else None, time.perf_counter() - wall0)
 
-    def _evaluate_seats(self, x, keep_trajectory: bool) -> Evaluation:
-        evs = [o.evaluate(x, keep_trajectory=keep_trajectory and i == 0)
-               for i, o in enumerate(self.seats)]
+    def _shifted(self, x, shift):
+        """``x`` as a name -> value map with ``shift`` = (parameter, offset) added."""
+        names = self.template.names
+        values = dict(zip(names, self.full_values(x)))
+        values[shift[0]] += shift[1]
+        return values
+
+    def _evaluate_variants(self, x, keep_trajectory: bool) -> Evaluation:
+        self.setup  # noqa: B018  (checks the offsets' parameters)
+        evs = [o.evaluate(x if shift is None else self._shifted(x, shift),
+                          keep_trajectory=keep_trajectory and i == 0)
+               for i, (_, o, shift) in enumerate(self.variants)]
         n = len(evs)
         values, scores = {}, {}
-        for o, ev in zip(self.seats, evs):
-            h = f"{o.scenario['chair']['seat_height']:g}"
-            values.update({f"{h}:{k}": v for k, v in ev.values.items()})
-            scores.update({f"{h}:{k}": v / n for k, v in ev.scores.items()})
+        for (label, _, _), ev in zip(self.variants, evs):
+            values.update({f"{label}:{k}": v for k, v in ev.values.items()})
+            scores.update({f"{label}:{k}": v / n for k, v in ev.scores.items()})
         fitness = float(sum(ev.fitness for ev in evs) / n)
         first = evs[0]
         return Evaluation(fitness, values, scores, first.status, first.message,

@@ -35,6 +35,9 @@ A scenario is a TOML file (or the same structure as a dict, for scripted batches
                                      # but the last is optimized)
     [search]                         # optional: which parameters are searched, and the
     states = ["P3"]                  # start's hand changes (stsbio.control.search_space)
+    [robust]                         # optional: score each candidate again (on every seat)
+    offsets = { "P1.duration" = [-0.01] }   # with one parameter shifted by each offset;
+                                     # fitness the mean of every run
     [[measures]]
     type = "PelvisHeight"
     weight = 10
@@ -78,12 +81,13 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
                    "priors": {}, "states": ["P1", "P2"]},
     "search": {"states": [], "arm_states": [], "parameters": [], "std": {}, "arm_std": None,
                "scale": {}, "quiet_arms": False, "arms_from": None, "hold_arms": False},
+    "robust": {"offsets": {}},
     "optimizer": {"popsize": 10, "sigma": 1.0, "seed": 1, "max_generations": 1000,
                   "min_progress": 1e-4, "min_progress_window": 500, "max_errors": None,
                   "evaluator": "process", "workers": None},
 }
 #: sections a file leaves out when they hold only the defaults
-OPTIONAL_SECTIONS = ("search",)
+OPTIONAL_SECTIONS = ("search", "robust")
 #: keys a file leaves out when they hold their (empty) default: added after the shipped
 #: scenarios were written, so those files keep their text
 OPTIONAL_KEYS = ("per_side_limbs", "hold_arms")
@@ -96,7 +100,7 @@ _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": fl
           "per_side_limbs": list,
           "parameters": list,
           "arm_std": float, "quiet_arms": bool, "arms_from": str,
-          "hold_arms": bool}
+          "hold_arms": bool, "offsets": dict}
 
 
 @dataclass
@@ -271,6 +275,13 @@ def from_dict(raw: Mapping, where: str = "<scenario>", base_dir: Optional[Path] 
         raise ScenarioError(f"{where}: [controller] states = {states!r}: expected a list of "
                             "distinct names")
     _check_search(sections["search"], states, where)
+    offsets = sections["robust"]["offsets"]
+    for k, v in offsets.items():
+        if not isinstance(v, list) or not v or not all(
+                isinstance(d, (int, float)) and not isinstance(d, bool) and d != 0 for d in v):
+            raise ScenarioError(f"{where}: [robust] offsets {k} = {v!r}: expected a non-empty "
+                                "list of non-zero offsets")
+        offsets[k] = [float(d) for d in v]
     heights = sections["chair"]["seat_heights"]
     if heights is not None:
         if not isinstance(heights, list) or not heights or not all(
