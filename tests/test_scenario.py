@@ -278,29 +278,21 @@ def test_robust_offsets_score_each_seat_again_with_the_parameter_shifted(short_s
         SimulationObjective(sc.with_changes(robust={"offsets": {"P9.x": [0.1]}})).evaluate()
 
 
-@pytest.mark.parametrize("offsets,match", [
-    ("{ 'P1.duration' = [] }", "non-empty list"), ("{ 'P1.duration' = [0.0] }", "non-zero"),
-    ("{ 'P1.duration' = 0.01 }", "non-empty list"), ("[0.01]", "expected dict"),
+@pytest.mark.parametrize("section,body,match", [
+    ("robust", "offsets = { 'P1.duration' = [] }", "non-empty list"),
+    ("robust", "offsets = { 'P1.duration' = [0.0] }", "non-zero"),
+    ("robust", "offsets = { 'P1.duration' = 0.01 }", "non-empty list"),
+    ("robust", "offsets = [0.01]", "expected dict"),
+    ("chair", "seat_heights = []", "non-empty list"),
+    ("chair", "seat_heights = [0.5, -0.1]", "non-empty list"),
+    ("chair", "seat_heights = 0.5", "non-empty list"),
+    ("chair", "seat_height = 0.5\nseat_heights = [0.5, 0.48]", "give one"),
 ])
-def test_bad_robust_offsets_are_refused(tmp_path, offsets, match):
+def test_bad_robust_offsets_and_seat_heights_are_refused(tmp_path, section, body, match):
     p = tmp_path / "s.toml"
-    p.write_text(f"name='x'\n[model]\nfile='H1120_planar'\n[robust]\noffsets = {offsets}\n"
+    p.write_text(f"name='x'\n[model]\nfile='H1120_planar'\n[{section}]\n{body}\n"
                  "[[measures]]\ntype='Survival'\n")
-    with pytest.raises(ScenarioError, match=rf"s\.toml: \[robust\] .*{match}"):
-        load_scenario(p)
-
-
-@pytest.mark.parametrize("chair,match", [
-    ("seat_heights = []", "non-empty list"),
-    ("seat_heights = [0.5, -0.1]", "non-empty list"),
-    ("seat_heights = 0.5", "non-empty list"),
-    ("seat_height = 0.5\nseat_heights = [0.5, 0.48]", "give one"),
-])
-def test_bad_seat_heights_are_refused(tmp_path, chair, match):
-    p = tmp_path / "s.toml"
-    p.write_text(f"name='x'\n[model]\nfile='H1120_planar'\n[chair]\n{chair}\n"
-                 "[[measures]]\ntype='Survival'\n")
-    with pytest.raises(ScenarioError, match=rf"s\.toml: \[chair\] .*{match}"):
+    with pytest.raises(ScenarioError, match=rf"s\.toml: \[{section}\] .*{match}"):
         load_scenario(p)
 
 
