@@ -12,7 +12,7 @@ import pytest
 
 from stsbio.control import ParameterSet
 from stsbio.control.search_space import (ARM_PARAMETER, SearchSpaceError, restrict, scale,
-                                       take_arms)
+                                       shift, take_arms)
 from stsbio.scenario import ScenarioError, load_scenario
 from stsbio.scenario.setup import build
 
@@ -68,6 +68,19 @@ def test_declared_scale_is_the_hand_scaled_start():
     assert declared["P2.GMAX.KL"] == pytest.approx(src["P2.GMAX.KL"], rel=1e-12)
 
 
+def test_declared_shift_adds_to_the_start_and_nothing_else():
+    # AC_low_r4600_vas: run 4's best with the rise state's constant VAS excitation + 0.2
+    src = ParameterSet.read_par(STUDY / "init" / "AC_low_r4600_run4_best.par")
+    sc = load_scenario(STUDY / "stages" / "AC_low_r4600.toml").with_changes(controller={
+        "init": str(STUDY / "init" / "AC_low_r4600_run4_best.par")},
+        search={"hold_arms": True, "shift": {r"^P2\.VAS\.C0$": 0.2}})
+    got = build(sc).template
+    assert got["P2.VAS.C0"] == pytest.approx(src["P2.VAS.C0"] + 0.2, abs=1e-12)
+    changed = [n for n in got.names if got[n] != src[n]]
+    assert changed == ["P2.VAS.C0"]
+    assert 'shift = { "^P2\\\\.VAS\\\\.C0$" = 0.2 }' in sc.to_toml()
+
+
 def test_bad_search_settings_name_the_file_and_the_key():
     base = load_scenario(STUDY / "stages" / "AP_unloaded_stand.toml")
     where = str(base.source)
@@ -77,6 +90,10 @@ def test_bad_search_settings_name_the_file_and_the_key():
         base.with_changes(search={"scale": {"P2.(VAS": 0.5}})
     with pytest.raises(ScenarioError, match=r"expected a table of regex = factor"):
         base.with_changes(search={"scale": {"P2": "half"}})
+    with pytest.raises(ScenarioError, match=r"shift 'P2.\(VAS': not a regular expression"):
+        base.with_changes(search={"shift": {"P2.(VAS": 0.1}})
+    with pytest.raises(ScenarioError, match=r"expected a table of regex = offset"):
+        base.with_changes(search={"shift": {"P2": "more"}})
     for bad, msg in (({"scale": {"^P9\\.": 0.5}}, "matches no parameter"),
                      ({"states": ["P3"], "std": {"P2.VAS.KL": 0.1}}, "not a searched")):
         with pytest.raises(ScenarioError, match=msg) as err:
@@ -96,6 +113,10 @@ def test_scale_and_restrict_on_a_small_set():
                      min=[-np.inf] * 4, max=[np.inf] * 4)
     s = scale(p, {r"\.VAS\.": 0.5, r"^P2\.": 2.0})
     assert list(s.value) == [0.5, 0.5, 2.0, 0.6] and list(p.value) == [0.5, 1.0, 2.0, 0.3]
+    d = shift(p, {r"\.VAS\.": 0.25, r"^P2\.": -1.0})
+    assert list(d.value) == [0.5, 1.25, 1.25, -0.7] and list(d.mean) == list(d.value)
+    with pytest.raises(SearchSpaceError, match=r"shift '\^P9': matches no parameter"):
+        shift(p, {"^P9": 0.1})
     r = restrict(p.copy(), states=("P1",), arm_states=("P2",), arm_std=0.3)
     assert list(r.std) == [0.0, 0.1, 0.0, 0.3]             # P1's duration held
     t = restrict(p.copy(), parameters=("P1.duration",))

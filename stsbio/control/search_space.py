@@ -10,6 +10,8 @@ A scenario's ``[search]`` section (every key optional)::
     arm_std = 0.1              # the arm muscles' parameters' search std (all states searched)
     std = { "P3.lumbar_extension.P0" = 0.05 }   # one searched parameter's std
     scale = { '^P2\\.VAS\\.(C0|KL|KV|KF)$' = 0.5 }   # start values x factor (regex search)
+    shift = { '^P2\\.VAS\\.C0$' = 0.2 }    # start values + offset (regex search): a rise's
+                               # constant VAS excitation raised (AC_low_r4600_vas)
     arms_from = "../init/AC_arms.par"   # the arm muscles' start values from this .par (its
                                # best column; relative to the scenario): another strategy's
                                # arm reflexes on this rise
@@ -24,7 +26,7 @@ VAS and GMAX gains by hand too, 3.4): a scenario that says it can be rerun from 
 of the run before (its ``[controller] init``), with no start file written in between, so
 that ``stsbio study --optimize`` replays a whole chain of runs.
 
-Order: ``arms_from``, ``scale``, then ``quiet_arms``, change the start (``init``) before the
+Order: ``arms_from``, ``scale``, ``shift``, then ``quiet_arms``, change the start (``init``) before the
 template takes its values; ``states``/``arm_states`` then hold every other parameter (std 0),
 ``arm_std`` sets the searched arm parameters' std, and ``std`` single ones (each must be
 searched); ``hold_arms`` last holds every arm parameter (it cannot go with ``arm_states``
@@ -40,7 +42,7 @@ from .parameters import ParameterSet
 from .pathways import UPPER_LIMB_GROUPS
 
 __all__ = ["SearchSpace", "SearchSpaceError", "ARM_PARAMETER", "quiet_arms", "scale",
-           "take_arms", "restrict", "QUIET_C0"]
+           "shift",            "take_arms", "restrict", "QUIET_C0"]
 
 #: a parameter of an arm muscle (shoulder and elbow muscles, thesis Table A3 / Table 1's
 #: upper-limb groups): its own reflexes, its antagonist and trunk feedback
@@ -62,15 +64,25 @@ def scale(par: ParameterSet, factors: Mapping[str, float]) -> ParameterSet:
     """``par`` with each parameter matching a pattern (``re.search``) multiplied by its
     factor, value and mean (a name matching several is scaled by each).  A pattern that
     matches nothing is an error: a typo would silently change nothing."""
+    return _change(par, factors, "scale", lambda x, f: x * f)
+
+
+def shift(par: ParameterSet, offsets: Mapping[str, float]) -> ParameterSet:
+    """``par`` with ``offset`` added to each parameter matching a pattern, as :func:`scale`
+    multiplies (a pre-activation ``C0`` raised by 0.2 whatever it was)."""
+    return _change(par, offsets, "shift", lambda x, d: x + d)
+
+
+def _change(par: ParameterSet, table: Mapping[str, float], key: str, op) -> ParameterSet:
     out = par.copy()
-    for pattern, factor in factors.items():
+    for pattern, amount in table.items():
         rx = re.compile(pattern)
         hits = [i for i, n in enumerate(out.names) if rx.search(n)]
         if not hits:
-            raise SearchSpaceError(f"scale {pattern!r}: matches no parameter")
+            raise SearchSpaceError(f"{key} {pattern!r}: matches no parameter")
         for i in hits:
-            out.value[i] *= factor
-            out.mean[i] *= factor
+            out.value[i] = op(out.value[i], amount)
+            out.mean[i] = op(out.mean[i], amount)
     return out
 
 
@@ -158,6 +170,7 @@ class SearchSpace:
     std: Mapping[str, float] = field(default_factory=dict)
     arm_std: Optional[float] = None
     scale: Mapping[str, float] = field(default_factory=dict)
+    shift: Mapping[str, float] = field(default_factory=dict)
     quiet_arms: bool = False
     arms_from: Optional[str] = None
     hold_arms: bool = False
@@ -167,20 +180,22 @@ class SearchSpace:
         return cls(tuple(section.get("states") or ()), tuple(section.get("arm_states") or ()),
                    tuple(section.get("parameters") or ()), dict(section.get("std") or {}),
                    section.get("arm_std"), dict(section.get("scale") or {}),
+                   dict(section.get("shift") or {}),
                    bool(section.get("quiet_arms")), section.get("arms_from"),
                    bool(section.get("hold_arms")))
 
     @property
     def changes_start(self) -> bool:
-        return bool(self.scale) or self.quiet_arms or self.arms_from is not None
+        return bool(self.scale) or bool(self.shift) or self.quiet_arms or self.arms_from is not None
 
     def start(self, init: ParameterSet, arms: Optional[ParameterSet] = None) -> ParameterSet:
-        """The start ``init`` after ``arms_from`` (``arms``: that file, read), ``scale`` and
-        ``quiet_arms``."""
+        """The start ``init`` after ``arms_from`` (``arms``: that file, read), ``scale``,
+        ``shift`` and ``quiet_arms``."""
         if (arms is None) != (self.arms_from is None):
             raise SearchSpaceError("arms_from: give the file's parameters to start()")
         out = take_arms(init, arms) if arms is not None else init
         out = scale(out, self.scale) if self.scale else out
+        out = shift(out, self.shift) if self.shift else out
         return quiet_arms(out) if self.quiet_arms else out
 
     def apply(self, template: ParameterSet, known_states=None) -> ParameterSet:

@@ -127,7 +127,7 @@ def _template(scenario: Scenario, layout):
                          std_factor=c["init_std_factor"], std_offset=c["init_std_offset"],
                          use_best_as_mean=c["init_use_best"])
         elif search.changes_start:
-            raise SearchSpaceError("scale, quiet_arms and arms_from change the start: give "
+            raise SearchSpaceError("scale, shift, quiet_arms and arms_from change the start: give "
                                    "[controller] init")
         search.apply(t, known_states=tuple(c["states"]))
     except SearchSpaceError as err:

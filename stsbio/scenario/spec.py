@@ -80,7 +80,7 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
                    "init_std_factor": 1.0, "init_std_offset": 0.0, "control_step": 0.001,
                    "priors": {}, "states": ["P1", "P2"]},
     "search": {"states": [], "arm_states": [], "parameters": [], "std": {}, "arm_std": None,
-               "scale": {}, "quiet_arms": False, "arms_from": None, "hold_arms": False},
+               "scale": {}, "shift": {}, "quiet_arms": False, "arms_from": None, "hold_arms": False},
     "robust": {"offsets": {}},
     "optimizer": {"popsize": 10, "sigma": 1.0, "seed": 1, "max_generations": 1000,
                   "min_progress": 1e-4, "min_progress_window": 500, "max_errors": None,
@@ -190,19 +190,20 @@ def _check_search(sec: dict, states: list, where: str) -> None:
         if bad:
             raise ScenarioError(f"{where}: [search] {key}: {bad} not among [controller] "
                                 f"states {states}")
-    for key in ("std", "scale"):
+    for key in ("std", "scale", "shift"):
         table = sec[key]
         if not isinstance(table, dict) or not all(
                 isinstance(v, (int, float)) and not isinstance(v, bool) for v in table.values()):
             raise ScenarioError(f"{where}: [search] {key} = {table!r}: expected a table of "
-                                f"{'parameter = std' if key == 'std' else 'regex = factor'}")
+                                f"{'parameter = std' if key == 'std' else 'regex = ' + ('factor' if key == 'scale' else 'offset')}")
         sec[key] = {k: float(v) for k, v in table.items()}
-    for pattern in sec["scale"]:
-        try:
-            re.compile(pattern)
-        except re.error as err:
-            raise ScenarioError(f"{where}: [search] scale {pattern!r}: not a regular "
-                                f"expression: {err}") from None
+    for key in ("scale", "shift"):
+        for pattern in sec[key]:
+            try:
+                re.compile(pattern)
+            except re.error as err:
+                raise ScenarioError(f"{where}: [search] {key} {pattern!r}: not a regular "
+                                    f"expression: {err}") from None
     if sec["arms_from"] == "":
         raise ScenarioError(f"{where}: [search] arms_from = '': expected a .par file's path")
     if sec["arm_std"] is not None and not sec["arm_std"] > 0:
