@@ -645,6 +645,10 @@ LADDER_SURVIVAL = {"AC": (0.48, 6000.0)}
 #: generations per step where a ladder's steps need more than ROBUST_LADDER_OPTIMIZER's
 #: (``stsbio study --optimize`` runs each step for its own; AC_low_r4750 stood at 74)
 LADDER_GENERATIONS = {"AC": 80}
+#: (below this seat, sigma): AC's steps under 0.465 m search the legs and trunk alone from
+#: a standing start, where sigma 0.3 stayed at 1236 for 15 generations (AC_low_r4600, a
+#: restart) and 0.08-0.12 moved (runs 3-5; run 5 stood with the pelvis >= 0.895 m in 10)
+LADDER_SIGMA = {"AC": (0.465, 0.1)}
 
 
 #: AC's ladder below 0.465 m also charges a fall in progress (CAPTURE_LATE: the
@@ -676,10 +680,16 @@ def robust_ladder(low, strategy: str) -> list:
             pose={"strategy": strategy, "seat": "normal"},
             controller={"init": init}, measures=_ladder_measures(low, strategy, h),
             search={"hold_arms": h < LADDER_HOLD_ARMS.get(strategy, 0.0)},
-            optimizer=dict(ROBUST_LADDER_OPTIMIZER, max_generations=LADDER_GENERATIONS.get(
-                strategy, ROBUST_LADDER_OPTIMIZER["max_generations"]))))
+            optimizer=_ladder_optimizer(strategy, h)))
         init, above = f"../results/{name}/best.par", h
     return out
+
+
+def _ladder_optimizer(strategy: str, h: float) -> dict:
+    below, sigma = LADDER_SIGMA.get(strategy, (0.0, None))
+    out = dict(ROBUST_LADDER_OPTIMIZER, max_generations=LADDER_GENERATIONS.get(
+        strategy, ROBUST_LADDER_OPTIMIZER["max_generations"]))
+    return dict(out, sigma=sigma) if h < below else out
 
 
 def robust_stage(sc, stage: str, heights):
