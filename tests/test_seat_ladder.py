@@ -182,15 +182,16 @@ def test_study_runs_ac_low_down_its_whole_ladder(tool):
 
 def test_ac_ladder_weighs_the_fall_and_charges_a_fall_in_progress_below_its_thresholds():
     """The committed stage files of AC's ladder carry the generator's LADDER_SURVIVAL,
-    LADDER_CAPTURE and LADDER_HOLD_ARMS: Survival 6000 below 0.48 m, capture_late
-    (extrapolated mass centre over the feet from 2 s) and the arms held below 0.465 m, and
-    none of them above."""
+    LADDER_CAPTURE, LADDER_HOLD_ARMS and LADDER_SIGMA: Survival 6000 below 0.48 m,
+    capture_late (extrapolated mass centre over the feet from 2 s), the arms held and a
+    smaller sigma below 0.465 m, and none of them above."""
     import tomllib
     gen = load("tools/make_sts3d_scenarios.py")
     below_survival, weight = gen.LADDER_SURVIVAL["AC"]
     low = tomllib.loads((REPO / "studies/sts3d/AC_low.toml").read_text())
     base_weight = next(m["weight"] for m in low["measures"] if m["type"] == "Survival")
     assert base_weight != weight
+    assert gen.LADDER_SIGMA["AC"][1] < gen.ROBUST_LADDER_OPTIMIZER["sigma"]
     for h in gen.ROBUST_LADDERS["AC"][0][1:]:
         name = f"AC_low_r{round(h * 10000)}"
         sc = tomllib.loads((REPO / "studies/sts3d/stages" / f"{name}.toml").read_text())
@@ -204,6 +205,9 @@ def test_ac_ladder_weighs_the_fall_and_charges_a_fall_in_progress_below_its_thre
             assert capture is None, name
         held = sc.get("search", {}).get("hold_arms", False)
         assert held == (h < gen.LADDER_HOLD_ARMS["AC"]), name
+        below_sigma, sigma = gen.LADDER_SIGMA["AC"]
+        want = sigma if h < below_sigma else gen.ROBUST_LADDER_OPTIMIZER["sigma"]
+        assert sc["optimizer"]["sigma"] == want, name
         for stage in ("stand", "risestand", "restand"):   # its state stages hold them too
             st = tomllib.loads((REPO / "studies/sts3d/stages" / f"{name}_{stage}.toml").read_text())
             assert st.get("search", {}).get("hold_arms", False) == held, (name, stage)
