@@ -176,8 +176,41 @@ def test_study_runs_ac_low_down_its_whole_ladder(tool):
     cond = next(c for c in study["conditions"]
                 if (c["strategy"], c["condition"]) == ("AC", "low"))
     ladder = tool.steps("AC", 4825)
-    assert cond["stages"] == ["stages/AC_low_490.toml"] + [f"stages/{n}.toml" for n in ladder]
+    stages = REPO / "studies/sts3d/stages"
+    want = ["stages/AC_low_490.toml"]
+    for n in ladder:     # each step, and its shift stage where it has one, the next from it
+        want += [f"stages/{n}.toml"] + ([f"stages/{n}_vas.toml"]
+                                        if (stages / f"{n}_vas.toml").is_file() else [])
+    assert cond["stages"] == want and "stages/AC_low_r4600_vas.toml" in want
     assert ladder[-1] == "AC_low_r4140"
+
+
+def test_a_step_short_of_standing_runs_its_shift_stage_from_the_whole_steps_best(
+        tool, tmp_path, monkeypatch):
+    """AC_low_r4600: the whole step stood 11 mm short; its _vas stage (the rise's constant
+    VAS excitation + 0.2, LADDER_SHIFT) from that best stood, and the ladder goes on from it."""
+    import shutil
+    import tomllib
+    stages = tmp_path / "stages"
+    stages.mkdir()
+    for suffix in ("", "_vas", "_restand"):
+        shutil.copy(REPO / "studies/sts3d/stages" / f"AC_low_r4600{suffix}.toml", stages)
+    vas = tomllib.loads((stages / "AC_low_r4600_vas.toml").read_text())
+    assert vas["search"]["shift"] == {r"^P2\.VAS\.C0$": 0.2} and vas["search"]["hold_arms"]
+    nxt = tomllib.loads((REPO / "studies/sts3d/stages/AC_low_r4525.toml").read_text())
+    assert nxt["controller"]["init"] == "../results/AC_low_r4600_vas/best.par"
+    monkeypatch.setattr(tool, "STUDY", tmp_path)
+    runs = []
+
+    def until_standing(scenario, folder, max_generations, workers, log):
+        runs.append((folder.name, scenario["controller"]["init"]))
+        return folder.name == "AC_low_r4600_vas"
+
+    monkeypatch.setattr(tool, "until_standing", until_standing)
+    assert tool.run_step("AC_low_r4600", tmp_path / "prev.par", 40, 2, before=()) == \
+        tmp_path / "results" / "AC_low_r4600_vas" / "best.par"
+    assert runs == [("AC_low_r4600", str((tmp_path / "prev.par").resolve())),
+                    ("AC_low_r4600_vas", str(tmp_path / "results/AC_low_r4600/best.par"))]
 
 
 def test_ac_ladder_weighs_the_fall_and_charges_a_fall_in_progress_below_its_thresholds():

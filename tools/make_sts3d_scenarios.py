@@ -670,18 +670,34 @@ def _ladder_measures(low, strategy: str, h: float) -> list:
     return measures
 
 
+#: {seat: start offsets}: after that step, a stage ``<step>_vas`` from its best with these
+#: added to the start (``[search] shift``), the next step going on from it.  AC_low_r4600
+#: (runs 1-4) stood 11 mm short with the rise's VAS at 0.87 while the knee flexors
+#: co-contracted; the rise's constant VAS excitation + 0.2 stood within 10 generations with
+#: the pelvis >= 0.895 m (run 5, curriculum/runs/README.md)
+LADDER_SHIFT = {"AC": {0.46: {r"^P2\.VAS\.C0$": 0.2}}}
+LADDER_SHIFT_OPTIMIZER = {"sigma": 0.08, "max_generations": 20}
+
+
 def robust_ladder(low, strategy: str) -> list:
     seats, init = ROBUST_LADDERS[strategy]
     out, above = [], seats[0]
     for h in seats[1:]:
         name = f"{strategy}_low_r{round(h * 10000)}"
+        held = h < LADDER_HOLD_ARMS.get(strategy, 0.0)
         out.append(low.with_changes(
             name=name, chair={"seat": "normal", "seat_heights": [h, above]},
             pose={"strategy": strategy, "seat": "normal"},
             controller={"init": init}, measures=_ladder_measures(low, strategy, h),
-            search={"hold_arms": h < LADDER_HOLD_ARMS.get(strategy, 0.0)},
-            optimizer=_ladder_optimizer(strategy, h)))
+            search={"hold_arms": held}, optimizer=_ladder_optimizer(strategy, h)))
         init, above = f"../results/{name}/best.par", h
+        offsets = LADDER_SHIFT.get(strategy, {}).get(h)
+        if offsets:
+            out.append(out[-1].with_changes(
+                name=f"{name}_vas", controller={"init": init},
+                search={"hold_arms": held, "shift": dict(offsets)},
+                optimizer=dict(out[-1]["optimizer"], **LADDER_SHIFT_OPTIMIZER)))
+            init = f"../results/{name}_vas/best.par"
     return out
 
 

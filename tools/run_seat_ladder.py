@@ -17,7 +17,10 @@ until one stands:
 3. the whole step (stages/<S>_low_r<h>.toml: every parameter, the step's sigma);
    (``--again``: if it does not stand, the whole step once more from its best, with a
    fresh sigma, in results/<step>_again);
-4. its stand stage again from the whole step's best (stages/<S>_low_r<h>_restand.toml;
+4. its shift stage, where it has one (stages/<S>_low_r<h>_vas.toml, make_sts3d_scenarios's
+   LADDER_SHIFT: the whole step's best with the rise's VAS excitation raised; AC_low_r4600
+   stood that way, 11 mm short before);
+5. its stand stage again from the whole step's best (stages/<S>_low_r<h>_restand.toml;
    TP_low_r4200: the whole step's best did not fall, but sank to 0.748 m).
 
 ``--whole-first`` skips 1 and 2 (AC's ladder: at 0.4825 m its stand stage hardly moved,
@@ -154,6 +157,12 @@ def run_step(name: str, init: Path, max_generations: int, workers: int, log=prin
         if until_standing(whole, second, max_generations, workers, log):
             return second / "best.par"
         full = second
+    shifted = STUDY / "stages" / f"{name}_vas.toml"
+    if shifted.is_file():
+        stage = load_scenario(shifted).with_changes(
+            controller={"init": str((full / "best.par").resolve())})
+        if until_standing(stage, STUDY / "results" / stage.name, max_generations, workers, log):
+            return STUDY / "results" / stage.name / "best.par"
     found = _state_stages(name, full / "best.par", AFTER_WHOLE, max_generations, workers, log)
     if found is not None:
         return found
