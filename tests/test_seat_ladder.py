@@ -244,3 +244,24 @@ def test_ac_ladder_weighs_the_fall_and_charges_a_fall_in_progress_below_its_thre
         for stage in ("stand", "risestand", "restand"):   # its state stages hold them too
             st = tomllib.loads((REPO / "studies/sts3d/stages" / f"{name}_{stage}.toml").read_text())
             assert st.get("search", {}).get("hold_arms", False) == held, (name, stage)
+
+
+def test_before_names_the_state_stages_searched_before_the_whole_step(tool, monkeypatch):
+    """``--before risestand``: AC_low_r4525 stood from its rise-and-stand stage alone;
+    an unknown stage, or one with --whole-first, is refused before anything runs."""
+    seen = []
+
+    def run_step(name, init, max_generations, workers, log=print, before=(), again=False):
+        seen.append((name, before))
+        return init
+    monkeypatch.setattr(tool, "run_step", run_step)
+    args = ["AC", "--from", "4450", "--to", "4450", "--init", "x.par"]
+    tool.main(args + ["--before", "risestand"])
+    tool.main(args + ["--whole-first"])
+    tool.main(args)
+    assert seen == [("AC_low_r4450", ("risestand",)), ("AC_low_r4450", ()),
+                    ("AC_low_r4450", ("stand", "risestand"))]
+    for bad in (["--before", "sit"], ["--before", "stand", "--whole-first"]):
+        with pytest.raises(SystemExit):
+            tool.main(args + bad)
+    assert len(seen) == 3

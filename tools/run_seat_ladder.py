@@ -23,7 +23,9 @@ until one stands:
 5. its stand stage again from the whole step's best (stages/<S>_low_r<h>_restand.toml;
    TP_low_r4200: the whole step's best did not fall, but sank to 0.748 m).
 
-``--whole-first`` skips 1 and 2 (AC's ladder: at 0.4825 m its stand stage hardly moved,
+``--before risestand`` searches only the rise-and-stand stage before the whole step
+(AC_low_r4525: the whole step and then its stand state fell, its rise and stand states
+stood in 15 generations).  ``--whole-first`` skips 1 and 2 (AC's ladder: at 0.4825 m its stand stage hardly moved,
 the stand collapsing whatever P3 did, where every parameter stood within 20 generations).
 
 What each stage searches is in its file: AC's steps below 0.465 m hold the crossed arms
@@ -189,12 +191,20 @@ def main(argv=None) -> None:
                         "best with a fresh sigma (AC_low_r4675: stuck 15 mm short for 40 "
                         "generations at sigma 0.13, it stood 36 generations after a restart "
                         "at 0.3)")
+    p.add_argument("--before", type=lambda s: tuple(x for x in s.split(",") if x),
+                   help="the state stages searched before the whole step, in order "
+                        f"(default {','.join(BEFORE_WHOLE)}; AC_low_r4525 stood from its "
+                        "rise-and-stand stage alone: --before risestand)")
     a = p.parse_args(argv)
+    before = a.before if a.before is not None else () if a.whole_first else BEFORE_WHOLE
+    unknown = [s for s in before if s not in LADDER_STAGES]
+    if unknown or (a.whole_first and a.before):
+        p.error(f"--before: no state stage {unknown[0]!r} (stages: {', '.join(LADDER_STAGES)})"
+                if unknown else "--whole-first searches no state stage before the whole step")
     init = a.init
     for name in steps(a.strategy, a.first, a.last):
         init = run_step(name, init, a.max_generations, a.workers,
-                        log=lambda s: print(s, flush=True),
-                        before=() if a.whole_first else BEFORE_WHOLE, again=a.again)
+                        log=lambda s: print(s, flush=True), before=before, again=a.again)
         print(f"{name}: stands; best {init}", flush=True)
 
 
