@@ -42,7 +42,7 @@ from .parameters import ParameterSet
 from .pathways import UPPER_LIMB_GROUPS
 
 __all__ = ["SearchSpace", "SearchSpaceError", "ARM_PARAMETER", "quiet_arms", "scale",
-           "shift",            "take_arms", "restrict", "QUIET_C0"]
+           "shift", "take_arms", "restrict", "QUIET_C0"]
 
 #: a parameter of an arm muscle (shoulder and elbow muscles, thesis Table A3 / Table 1's
 #: upper-limb groups): its own reflexes, its antagonist and trunk feedback
@@ -186,7 +186,8 @@ class SearchSpace:
 
     @property
     def changes_start(self) -> bool:
-        return bool(self.scale) or bool(self.shift) or self.quiet_arms or self.arms_from is not None
+        return (bool(self.scale) or bool(self.shift) or self.quiet_arms
+                or self.arms_from is not None)
 
     def start(self, init: ParameterSet, arms: Optional[ParameterSet] = None) -> ParameterSet:
         """The start ``init`` after ``arms_from`` (``arms``: that file, read), ``scale``,

@@ -190,12 +190,13 @@ def _check_search(sec: dict, states: list, where: str) -> None:
         if bad:
             raise ScenarioError(f"{where}: [search] {key}: {bad} not among [controller] "
                                 f"states {states}")
-    for key in ("std", "scale", "shift"):
+    for key, entry in (("std", "parameter = std"), ("scale", "regex = factor"),
+                       ("shift", "regex = offset")):
         table = sec[key]
         if not isinstance(table, dict) or not all(
                 isinstance(v, (int, float)) and not isinstance(v, bool) for v in table.values()):
             raise ScenarioError(f"{where}: [search] {key} = {table!r}: expected a table of "
-                                f"{'parameter = std' if key == 'std' else 'regex = ' + ('factor' if key == 'scale' else 'offset')}")
+                                f"{entry}")
         sec[key] = {k: float(v) for k, v in table.items()}
     for key in ("scale", "shift"):
         for pattern in sec[key]:
