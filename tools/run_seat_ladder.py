@@ -25,8 +25,9 @@ until one stands:
 
 ``--before risestand`` searches only the rise-and-stand stage before the whole step
 (AC_low_r4525: the whole step and then its stand state fell, its rise and stand states
-stood in 15 generations).  ``--whole-first`` skips 1 and 2 (AC's ladder: at 0.4825 m its stand stage hardly moved,
-the stand collapsing whatever P3 did, where every parameter stood within 20 generations).
+stood in 15 generations).  ``--whole-first`` skips 1 and 2 (AC's ladder: at 0.4825 m its
+stand stage hardly moved, the stand collapsing whatever P3 did, where every parameter
+stood within 20 generations).
 
 What each stage searches is in its file: AC's steps below 0.465 m hold the crossed arms
 (``[search] hold_arms``) and charge a fall in progress (capture_late), as
@@ -196,11 +197,15 @@ def main(argv=None) -> None:
                         f"(default {','.join(BEFORE_WHOLE)}; AC_low_r4525 stood from its "
                         "rise-and-stand stage alone: --before risestand)")
     a = p.parse_args(argv)
-    before = a.before if a.before is not None else () if a.whole_first else BEFORE_WHOLE
-    unknown = [s for s in before if s not in LADDER_STAGES]
-    if unknown or (a.whole_first and a.before):
-        p.error(f"--before: no state stage {unknown[0]!r} (stages: {', '.join(LADDER_STAGES)})"
-                if unknown else "--whole-first searches no state stage before the whole step")
+    unknown = [s for s in a.before or () if s not in LADDER_STAGES]
+    if unknown:
+        p.error(f"--before: no state stage {unknown[0]!r} (stages: {', '.join(LADDER_STAGES)})")
+    if a.whole_first and a.before:
+        p.error("--whole-first searches no state stage before the whole step")
+    if a.before is not None:
+        before = a.before
+    else:
+        before = () if a.whole_first else BEFORE_WHOLE
     init = a.init
     for name in steps(a.strategy, a.first, a.last):
         init = run_step(name, init, a.max_generations, a.workers,
