@@ -1,0 +1,104 @@
+"""tools/lower_seat.py: the seat schedule of a search whose seat is lowered as it stands,
+its 'stands' test and its objective that reads the seat off the end of each candidate."""
+from __future__ import annotations
+
+import pickle
+import types
+
+import numpy as np
+import pytest
+
+from repo_modules import REPO, load
+
+
+@pytest.fixture()
+def tool():
+    return load("tools/lower_seat.py")
+
+
+def test_a_generation_that_meets_the_quorum_lowers_the_seat_and_grows_the_step(tool):
+    s = tool.SeatSchedule(seat=0.445, target=0.444, step=0.0005)
+    assert not s.after(0, n_standing=0, quorum=2, patience=3)
+    assert s.seat == 0.445 and s.last_standing is None and s.fails == 1
+    assert s.after(1, n_standing=2, quorum=2, patience=3)
+    assert s.last_standing == 0.445 and s.fails == 0
+    assert s.step == pytest.approx(0.0005 * tool.GROW)
+    assert s.seat == pytest.approx(0.445 - 0.0005 * tool.GROW)
+    assert not s.done
+    assert s.after(2, n_standing=5, quorum=2, patience=3)
+    assert s.seat == 0.444, "never below the target"
+    assert s.after(3, n_standing=2, quorum=2, patience=3) and s.done
+    assert [h["generation"] for h in s.history] == [0, 1, 2, 3]
+    assert [h["standing"] for h in s.history] == [0, 2, 5, 2]
+
+
+def test_the_step_grows_to_at_most_max_step(tool):
+    s = tool.SeatSchedule(seat=0.45, target=0.40, step=tool.MAX_STEP * 0.9)
+    s.after(0, 1, 1, 3)
+    assert s.step == tool.MAX_STEP and s.seat == pytest.approx(0.45 - tool.MAX_STEP)
+
+
+def test_patience_spent_halves_the_step_and_goes_back_towards_the_last_seat_that_stood(tool):
+    s = tool.SeatSchedule(seat=0.445, target=0.40, step=0.001)
+    s.after(0, 1, 1, patience=2)                      # stood on 0.445: next 0.44375
+    below = s.seat
+    assert not s.after(1, 0, 1, patience=2) and s.seat == below
+    assert not s.after(2, 0, 1, patience=2)           # patience spent
+    assert s.step == pytest.approx(0.000625) and s.seat == pytest.approx(0.445 - 0.000625)
+    assert s.fails == 0 and s.last_standing == 0.445
+    for g in range(3, 30):                            # never a step below MIN_STEP
+        s.after(g, 0, 1, patience=1)
+    assert s.step == tool.MIN_STEP and s.seat == pytest.approx(0.445 - tool.MIN_STEP)
+
+
+def test_without_a_seat_that_stood_the_schedule_stays_on_its_first(tool):
+    s = tool.SeatSchedule(seat=0.445, target=0.40, step=0.001)
+    for g in range(5):
+        s.after(g, 0, 1, patience=2)
+    assert s.seat == 0.445 and s.step == 0.001 and s.last_standing is None
+
+
+def test_the_schedule_survives_a_restart(tool, tmp_path):
+    s = tool.SeatSchedule(seat=0.445, target=0.40, step=0.001)
+    s.after(0, 3, 1, 2)
+    s.save(tmp_path / "seat.json")
+    assert tool.SeatSchedule.load(tmp_path / "seat.json") == s
+
+
+def _ev(terminated=False, survival=0.0, shortfall=0.0):
+    return types.SimpleNamespace(terminated_early=terminated, scores={"Survival": survival},
+                                 values={"stands_through": shortfall})
+
+
+def test_standing_needs_no_fall_and_the_pelvis_high_enough_from_1_5_s(tool):
+    floor = tool.STANDS_THROUGH["min_height"] - tool.STAND_HEIGHT
+    assert tool.standing(_ev(shortfall=floor))
+    assert not tool.standing(_ev(shortfall=floor + 0.001))
+    assert not tool.standing(_ev(survival=12.0))
+    assert not tool.standing(_ev(terminated=True))
+    with pytest.raises(ValueError, match="stands_through"):
+        tool.standing(types.SimpleNamespace(terminated_early=False, scores={}, values={}))
+
+
+def test_the_objective_scores_each_candidate_on_the_seat_that_ends_it(tool, monkeypatch):
+    from stsbio.scenario import load_scenario
+    sc = load_scenario(REPO / "studies/sts3d/stages/AC_low_r4140.toml")
+    one = tool.one_seat(sc, 0.4321)
+    assert one["chair"]["seat_height"] == 0.4321 and not one["chair"].get("seat_heights")
+    obj = pickle.loads(pickle.dumps(tool.SeatObjective(sc)))
+    seen = []
+
+    class Fake:
+        def __init__(self, h):
+            self.h = h
+
+        def evaluate(self, x, keep_trajectory):
+            seen.append((self.h, list(x), keep_trajectory))
+            return types.SimpleNamespace(values={"stands_through": 0.0, "Wang2012": 1.0},
+                                         scores={"Survival": 0.0}, terminated_early=False,
+                                         end_time=3.0, fitness=7.0)
+
+    monkeypatch.setattr(obj, "objective", Fake)
+    f, m = obj(np.array([1.0, 2.0, 0.43]))
+    assert f == 7.0 and m["seat"] == 0.43 and m["stands"] == 1.0 and m["end_time"] == 3.0
+    assert seen == [(0.43, [1.0, 2.0], False)]
