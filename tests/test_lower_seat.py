@@ -24,10 +24,10 @@ def test_a_generation_that_meets_the_quorum_lowers_the_seat_and_grows_the_step(t
     assert s.last_standing == 0.445 and s.fails == 0
     assert s.step == pytest.approx(0.0005 * tool.GROW)
     assert s.seat == pytest.approx(0.445 - 0.0005 * tool.GROW)
-    assert not s.done
+    assert not s.at_target
     assert s.after(2, n_standing=5, quorum=2, patience=3)
     assert s.seat == 0.444, "never below the target"
-    assert s.after(3, n_standing=2, quorum=2, patience=3) and s.done
+    assert s.after(3, n_standing=2, quorum=2, patience=3) and s.at_target
     assert [h["generation"] for h in s.history] == [0, 1, 2, 3]
     assert [h["standing"] for h in s.history] == [0, 2, 5, 2]
 
@@ -65,19 +65,30 @@ def test_the_schedule_survives_a_restart(tool, tmp_path):
     assert tool.SeatSchedule.load(tmp_path / "seat.json") == s
 
 
-def _ev(terminated=False, survival=0.0, shortfall=0.0):
-    return types.SimpleNamespace(terminated_early=terminated, scores={"Survival": survival},
-                                 values={"stands_through": shortfall})
+def _m(survival=0.0, shortfall=0.0):
+    return {"Survival": survival, "stands_through": shortfall, "Wang2012": 1.0}
 
 
 def test_standing_needs_no_fall_and_the_pelvis_high_enough_from_1_5_s(tool):
-    floor = tool.STANDS_THROUGH["min_height"] - tool.STAND_HEIGHT
-    assert tool.standing(_ev(shortfall=floor))
-    assert not tool.standing(_ev(shortfall=floor + 0.001))
-    assert not tool.standing(_ev(survival=12.0))
-    assert not tool.standing(_ev(terminated=True))
+    floor = tool.STANDS_THROUGH["min_height"]
+    assert tool.standing(_m(shortfall=floor - 0.85), 0.85)
+    assert not tool.standing(_m(shortfall=floor - 0.85 + 0.001), 0.85)
+    assert tool.standing(_m(shortfall=floor - 0.85 + 0.001), 0.80)
+    assert not tool.standing(_m(survival=0.12), 0.80)
     with pytest.raises(ValueError, match="stands_through"):
-        tool.standing(types.SimpleNamespace(terminated_early=False, scores={}, values={}))
+        tool.standing({"Survival": 0.0}, 0.85)
+
+
+def test_on_the_target_the_search_goes_on_until_one_finishes(tool):
+    s = tool.SeatSchedule(seat=0.4141, target=0.414, step=0.0005)
+    assert s.after(0, 2, 2, 3) and s.seat == 0.414 and not s.at_target
+    assert s.after(1, 2, 2, 3) and s.at_target and not s.finished   # stood on the target
+    for g in range(2, 10):                          # seat and step stay, whatever stands
+        assert not s.after(g, 30, 2, 1, n_finished=0)
+    assert s.seat == 0.414 and not s.finished and s.last_standing == 0.414
+    assert s.after(10, 5, 2, 3, n_finished=1) and s.finished
+    assert s.history[-1] == {"generation": 10, "seat": 0.414, "standing": 5, "finished": 1,
+                             "step": s.step}
 
 
 def test_the_objective_scores_each_candidate_on_the_seat_that_ends_it(tool, monkeypatch):
@@ -95,10 +106,10 @@ def test_the_objective_scores_each_candidate_on_the_seat_that_ends_it(tool, monk
         def evaluate(self, x, keep_trajectory):
             seen.append((self.h, list(x), keep_trajectory))
             return types.SimpleNamespace(values={"stands_through": 0.0, "Wang2012": 1.0},
-                                         scores={"Survival": 0.0}, terminated_early=False,
                                          end_time=3.0, fitness=7.0)
 
     monkeypatch.setattr(obj, "objective", Fake)
     f, m = obj(np.array([1.0, 2.0, 0.43]))
-    assert f == 7.0 and m["seat"] == 0.43 and m["stands"] == 1.0 and m["end_time"] == 3.0
+    assert f == 7.0 and m == {"stands_through": 0.0, "Wang2012": 1.0, "end_time": 3.0,
+                              "seat": 0.43}
     assert seen == [(0.43, [1.0, 2.0], False)]

@@ -1,7 +1,8 @@
 """Lower the seat under one running CMA-ES search, a little each time the population stands.
 
     python tools/lower_seat.py SCENARIO --init PAR --from 0.445 --to 0.414 --out FOLDER
-        [--step 0.0005] [--quorum 0.25] [--patience 6] [--max-generations 400] [--workers 2]
+        [--step 0.0005] [--quorum 0.25] [--patience 6] [--stand-height 0.85]
+        [--finish-height 0.88] [--duration 3.25] [--max-generations 400] [--workers 2]
 
 The seat ladder (tools/run_seat_ladder.py) restarts CMA-ES at every step, each scored on two
 seats 7.5 mm (3.75 mm) apart.  AC's solutions stood on the seats they were scored on and
@@ -11,16 +12,24 @@ next seat, and each restart throws away the search distribution the last step ha
 Here one search goes on while its seat is lowered (a continuation, as in homotopy
 methods): each candidate is scored on the current seat only (``SCENARIO``'s measures, its
 ``[chair]`` replaced by that one seat); when at least ``--quorum`` of a generation stands
-(no fall, the pelvis at least run_seat_ladder's STAND_HEIGHT from 1.5 s) the seat goes
-down by the step, which then grows by ``GROW`` (at most ``MAX_STEP``); after
-``--patience`` generations without, the step is halved (at least ``MIN_STEP``) and the
-seat goes back to that far below the last seat that stood.  It stops when a generation
-stands on ``--to``.
+(no fall, the pelvis at least ``--stand-height`` m from 1.5 s: default run_seat_ladder's
+STAND_HEIGHT) the seat goes down by the step, which then grows by ``GROW`` (at most
+``MAX_STEP``); after ``--patience`` generations without, the step is halved (at least
+``MIN_STEP``) and the seat goes back to that far below the last seat that stood.  Once a
+generation stands on ``--to``, the search goes on there until one candidate stands with
+the pelvis at least ``--finish-height`` m (the study's 0.88 m; default: the stand height).
+
+``--duration`` simulates each candidate longer than the scenario does, so that "stands"
+holds with a margin.  AC's solutions stood only just: AC_low_r4450's best falls before
+3 s when its parameters move by 1 % of their stds, and each best of this search on 0.438 m
+fell 0.04-0.14 s after the 3 s it was scored on, each mm of seat lower bringing the fall
+0.15-0.3 s earlier; so a population that stands to 3 s on one seat falls on the next.
 
 ``FOLDER`` holds the run (stsbio.optimize's checkpoint every generation: rerunning the same
 command resumes), ``seat.json`` (the schedule and, per generation, its seat and how many
-stood) and ``standing/`` (best.par, best.sto, best_measures.json of the lowest seat's best
-standing candidate).
+stood), ``standing/`` (best.par, best.sto, best_measures.json of the lowest seat's best
+standing candidate) and, once it is found, ``finished/`` (the same, of the candidate that
+stood on ``--to`` with the finish height).
 """
 from __future__ import annotations
 
@@ -49,8 +58,8 @@ def one_seat(scenario, h: float):
 
 class SeatObjective:
     """``objective(x + [seat]) -> (fitness, measures)``: the scenario on the seat that ends
-    the candidate, with ``stands`` (1.0 or 0.0) among the measures.  Picklable; each process
-    keeps the objectives of the last two seats it saw."""
+    the candidate (``seat`` among the measures).  Picklable; each process keeps the
+    objectives of the last two seats it saw."""
 
     def __init__(self, scenario):
         self.scenario = scenario
@@ -74,18 +83,18 @@ class SeatObjective:
     def __call__(self, x_seat) -> tuple[float, dict]:
         x_seat = np.asarray(x_seat, dtype=float)
         ev = self.objective(x_seat[-1]).evaluate(x_seat[:-1], keep_trajectory=False)
-        out = dict(ev.values, end_time=ev.end_time, seat=float(x_seat[-1]))
-        out["stands"] = float(standing(ev))
-        return ev.fitness, out
+        return ev.fitness, dict(ev.values, end_time=ev.end_time, seat=float(x_seat[-1]))
 
 
-def standing(ev) -> bool:
-    """No fall to the end, and the pelvis at least STAND_HEIGHT m from 1.5 s on."""
-    shortfall = ev.values.get(STANDS_THROUGH["name"])
-    if shortfall is None or "Survival" not in ev.scores:
+def standing(measures: dict, height: float) -> bool:
+    """A candidate's measures say: no fall to the end (Survival 0: the time not reached),
+    and the pelvis at least ``height`` m from 1.5 s on (stands_through: its largest
+    shortfall below STANDS_THROUGH's min_height)."""
+    shortfall = measures.get(STANDS_THROUGH["name"])
+    if shortfall is None or "Survival" not in measures:
         raise ValueError("the scenario needs its Survival and stands_through measures")
-    return (not ev.terminated_early and ev.scores["Survival"] == 0.0
-            and shortfall <= STANDS_THROUGH["min_height"] - STAND_HEIGHT + 1e-12)
+    return (measures["Survival"] == 0.0
+            and shortfall <= STANDS_THROUGH["min_height"] - height + 1e-12)
 
 
 @dataclass
@@ -97,18 +106,26 @@ class SeatSchedule:
     step: float
     last_standing: float | None = None  # the lowest seat a generation stood on
     fails: int = 0
+    finished: bool = False  # a candidate stood on the target with the finish height
     history: list = field(default_factory=list)
 
     @property
-    def done(self) -> bool:
+    def at_target(self) -> bool:
+        """A generation has stood on the target: the search only finishes there now."""
         return self.last_standing is not None and self.last_standing <= self.target + 1e-9
 
-    def after(self, generation: int, n_standing: int, quorum: int, patience: int) -> bool:
-        """Update after a generation with ``n_standing`` candidates standing on ``seat``;
-        True if it met the quorum (the seat then goes down)."""
-        ok = n_standing >= quorum
+    def after(self, generation: int, n_standing: int, quorum: int, patience: int,
+              n_finished: int = 0) -> bool:
+        """Update after a generation with ``n_standing`` candidates standing on ``seat``
+        (``n_finished`` of them with the finish height); True if it met the quorum (the
+        seat then goes down) or, at the target, if one finished."""
         self.history.append({"generation": generation, "seat": self.seat,
-                             "standing": n_standing, "step": self.step})
+                             "standing": n_standing, "finished": n_finished,
+                             "step": self.step})
+        if self.at_target:
+            self.finished = self.finished or n_finished > 0
+            return n_finished > 0
+        ok = n_standing >= quorum
         if ok:
             self.last_standing, self.fails = self.seat, 0
             self.step = min(self.step * GROW, MAX_STEP)
@@ -131,8 +148,10 @@ class SeatSchedule:
 
 
 def lower(scenario, folder: Path, start: float, target: float, step: float, quorum: float,
-          patience: int, max_generations: int, workers: int, log=print) -> SeatSchedule:
-    """Run the search in ``folder`` (resuming it) until a generation stands on ``target``."""
+          patience: int, max_generations: int, workers: int, stand_height: float = STAND_HEIGHT,
+          finish_height: float | None = None, log=print) -> SeatSchedule:
+    """Run the search in ``folder`` (resuming it) until a candidate stands on ``target``
+    with ``finish_height`` (None: ``stand_height``)."""
     from stsbio.optimize import CMAESSettings, Run, make_evaluator
     from stsbio.scenario import SimulationObjective, prepare_folder, write_best
     if not target < start:
@@ -153,29 +172,37 @@ def lower(scenario, folder: Path, start: float, target: float, step: float, quor
               upper=t.max[t.free], names=names, settings=settings, out_dir=folder,
               resume=True, progress=False)
     need = max(1, math.ceil(quorum * settings.popsize))
+    finish = stand_height if finish_height is None else finish_height
     ev = make_evaluator("process", max_workers=workers)
     try:
-        while not (sched.done or run.done):
-            h, g = sched.seat, run.generation
+        while not (sched.finished or run.done):
+            h, g, last = sched.seat, run.generation, sched.at_target
             xs = run.ask()
             results = ev.evaluate(run.objective, [np.append(x, h) for x in xs])
             run.tell(results)
-            up = [i for i, r in enumerate(results) if r.ok and r.measures.get("stands")]
-            if sched.after(g, len(up), need, patience):
-                best = min(up, key=lambda i: results[i].fitness)
-                (folder / "standing").mkdir(exist_ok=True)
-                write_best(SimulationObjective(one_seat(scenario, h)), xs[best],
-                           folder / "standing", g)
+            up = [i for i, r in enumerate(results)
+                  if r.ok and standing(r.measures, stand_height)]
+            high = [i for i in up if standing(results[i].measures, finish)]
+            if sched.after(g, len(up), need, patience, len(high)):
+                best = min(high if last else up, key=lambda i: results[i].fitness)
+                out = folder / ("finished" if last else "standing")
+                out.mkdir(exist_ok=True)
+                write_best(SimulationObjective(one_seat(scenario, h)), xs[best], out, g)
             sched.save(path)
             log(f"{time.strftime('%H:%M:%S')} gen {g}: seat {h:.5f} m, {len(up)}/{len(xs)} "
-                f"stand, best {min(r.fitness for r in results):.1f}; next {sched.seat:.5f} m "
-                f"(lowest standing {sched.last_standing} m)")
+                f"stand ({len(high)} finish), best {min(r.fitness for r in results):.1f}; "
+                f"next {sched.seat:.5f} m "
+                f"(lowest standing {_m(sched.last_standing)})")
     finally:
         ev.close()
-    if not sched.done:
+    if not sched.finished:
         log(f"stopped at generation {run.generation}: lowest seat stood "
-            f"{sched.last_standing} m, target {target} m")
+            f"{_m(sched.last_standing)}, target {target} m")
     return sched
+
+
+def _m(h) -> str:
+    return "none" if h is None else f"{h:.5f} m"
 
 
 def main(argv=None) -> None:
@@ -191,13 +218,22 @@ def main(argv=None) -> None:
                    help="fraction of a generation that must stand to go down")
     p.add_argument("--patience", type=int, default=6,
                    help="generations without the quorum before the step is halved")
+    p.add_argument("--stand-height", type=float, default=STAND_HEIGHT,
+                   help="the lowest pelvis from 1.5 s a standing candidate has while lowering")
+    p.add_argument("--finish-height", type=float,
+                   help="... and on the target, to finish (default: --stand-height)")
+    p.add_argument("--duration", type=float,
+                   help="simulated time (s) instead of the scenario's: stand with a margin")
     p.add_argument("--max-generations", type=int, default=400)
     p.add_argument("--workers", type=int, default=2)
     a = p.parse_args(argv)
     sc = load_scenario(a.scenario).with_changes(controller={"init": str(a.init.resolve())})
+    if a.duration is not None:
+        sc = sc.with_changes(simulation={"duration": a.duration})
     sched = lower(sc, a.out, a.start, a.target, a.step, a.quorum, a.patience,
-                  a.max_generations, a.workers, log=lambda s: print(s, flush=True))
-    raise SystemExit(0 if sched.done else 1)
+                  a.max_generations, a.workers, a.stand_height, a.finish_height,
+                  log=lambda s: print(s, flush=True))
+    raise SystemExit(0 if sched.finished else 1)
 
 
 if __name__ == "__main__":
