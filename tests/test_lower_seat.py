@@ -79,6 +79,28 @@ def test_standing_needs_no_fall_and_the_pelvis_high_enough_from_1_5_s(tool):
         tool.standing({"Survival": 0.0}, 0.85)
 
 
+def test_a_hop_the_report_would_fail_does_not_stand(tool):
+    from stsbio.study.acceptance import FLIGHT_MIN
+    ok = _m(shortfall=0.0)
+    assert tool.standing(dict(ok, flight=FLIGHT_MIN * 0.5), 0.85)
+    assert not tool.standing(dict(ok, flight=FLIGHT_MIN), 0.85)
+
+
+def test_the_seat_lowering_stage_is_the_ladders_last_step_on_one_seat_with_the_flight_charged():
+    import tomllib
+    gen = load("tools/make_sts3d_scenarios.py")
+    stages = REPO / "studies/sts3d/stages"
+    lower = tomllib.loads((stages / "AC_low_lower.toml").read_text())
+    last = tomllib.loads((stages / "AC_low_r4140.toml").read_text())
+    seat, init = gen.SEAT_LOWERING["AC"]
+    assert lower["chair"]["seat_height"] == seat and "seat_heights" not in lower["chair"]
+    assert lower["controller"]["init"] == init and (stages / init).is_file()
+    flight = [m for m in lower["measures"] if m.get("name") == "flight"]
+    assert flight == [dict(gen.FLIGHT, weight=20000.0)]
+    assert [m for m in lower["measures"] if m.get("name") != "flight"] == last["measures"]
+    assert lower["search"] == last["search"] and lower["optimizer"] == last["optimizer"]
+
+
 def test_on_the_target_the_search_goes_on_until_one_finishes(tool):
     s = tool.SeatSchedule(seat=0.4141, target=0.414, step=0.0005)
     assert s.after(0, 2, 2, 3) and s.seat == 0.414 and not s.at_target

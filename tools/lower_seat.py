@@ -1,6 +1,6 @@
 """Lower the seat under one running CMA-ES search, a little each time the population stands.
 
-    python tools/lower_seat.py SCENARIO --init PAR --from 0.445 --to 0.414 --out FOLDER
+    python tools/lower_seat.py SCENARIO --init PAR [--from 0.445] --to 0.414 --out FOLDER
         [--step 0.0005] [--quorum 0.25] [--patience 6] [--stand-height 0.85]
         [--finish-height 0.88] [--duration 3.25] [--max-generations 400] [--workers 2]
 
@@ -88,13 +88,16 @@ class SeatObjective:
 
 def standing(measures: dict, height: float) -> bool:
     """A candidate's measures say: no fall to the end (Survival 0: the time not reached),
-    and the pelvis at least ``height`` m from 1.5 s on (stands_through: its largest
-    shortfall below STANDS_THROUGH's min_height)."""
+    the pelvis at least ``height`` m from 1.5 s on (stands_through: its largest shortfall
+    below STANDS_THROUGH's min_height) and, where the scenario charges a ``flight``, no
+    hop the study's report would fail (FLIGHT_MIN s off the ground)."""
+    from stsbio.study.acceptance import FLIGHT_MIN
     shortfall = measures.get(STANDS_THROUGH["name"])
     if shortfall is None or "Survival" not in measures:
         raise ValueError("the scenario needs its Survival and stands_through measures")
     return (measures["Survival"] == 0.0
-            and shortfall <= STANDS_THROUGH["min_height"] - height + 1e-12)
+            and shortfall <= STANDS_THROUGH["min_height"] - height + 1e-12
+            and measures.get("flight", 0.0) < FLIGHT_MIN)
 
 
 @dataclass
@@ -210,7 +213,8 @@ def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("scenario", help="a stage scenario (its measures, search and optimizer)")
     p.add_argument("--init", type=Path, required=True, help="the start .par (stands on --from)")
-    p.add_argument("--from", dest="start", type=float, required=True, help="first seat (m)")
+    p.add_argument("--from", dest="start", type=float,
+                   help="first seat (m; default: the scenario's [chair] seat_height)")
     p.add_argument("--to", dest="target", type=float, required=True, help="last seat (m)")
     p.add_argument("--out", type=Path, required=True, help="results folder (resumed)")
     p.add_argument("--step", type=float, default=0.0005, help="first step down (m)")
@@ -228,9 +232,12 @@ def main(argv=None) -> None:
     p.add_argument("--workers", type=int, default=2)
     a = p.parse_args(argv)
     sc = load_scenario(a.scenario).with_changes(controller={"init": str(a.init.resolve())})
+    start = a.start if a.start is not None else sc["chair"].get("seat_height")
+    if start is None:
+        raise SystemExit(f"{a.scenario}: no [chair] seat_height: give --from")
     if a.duration is not None:
         sc = sc.with_changes(simulation={"duration": a.duration})
-    sched = lower(sc, a.out, a.start, a.target, a.step, a.quorum, a.patience,
+    sched = lower(sc, a.out, start, a.target, a.step, a.quorum, a.patience,
                   a.max_generations, a.workers, a.stand_height, a.finish_height,
                   log=lambda s: print(s, flush=True))
     raise SystemExit(0 if sched.finished else 1)

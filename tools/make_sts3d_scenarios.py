@@ -701,6 +701,23 @@ def robust_ladder(low, strategy: str) -> list:
     return out
 
 
+#: the seat lowered under one running search (tools/lower_seat.py) from a ladder step that
+#: stood: strategy -> (that step's seat, its best).  AC's 0.4375 m step fell in four runs
+#: (203 generations); stages/<S>_low_lower.toml is the ladder's last step on that one seat
+#: (lower_seat.py moves it) with the flight charged as TP_low's ground2 stage did, since
+#: AC_low_lower_run1 went down to 0.438 m by hopping off the seat (17 ms off the ground,
+#: 2.8 BW on landing) where no ladder step before it had left the ground
+SEAT_LOWERING = {"AC": (0.445, "../init/AC_low_r4450_best.par")}
+
+
+def seat_lowering(ladder_last, strategy: str):
+    seat, init = SEAT_LOWERING[strategy]
+    return ladder_last.with_changes(
+        name=f"{strategy}_low_lower", chair={"seat_heights": None, "seat_height": seat},
+        controller={"init": init},
+        measures=list(ladder_last.measures) + [dict(FLIGHT, weight=20000.0)])
+
+
 def _ladder_optimizer(strategy: str, h: float) -> dict:
     below, sigma = LADDER_SIGMA.get(strategy, (0.0, None))
     out = dict(ROBUST_LADDER_OPTIMIZER, max_generations=LADDER_GENERATIONS.get(
@@ -781,6 +798,8 @@ def main() -> None:
                 if s in ROBUST_LADDERS:
                     for st in robust_ladder(sc, s):
                         write(st, HERE / "stages")
+                    if s in SEAT_LOWERING:
+                        write(seat_lowering(st, s), HERE / "stages")
 
 
 if __name__ == "__main__":
