@@ -701,20 +701,26 @@ def robust_ladder(low, strategy: str) -> list:
     return out
 
 
-#: the seat lowered under one running search (tools/lower_seat.py) from a ladder step that
-#: stood: strategy -> (that step's seat, its best).  AC's 0.4375 m step fell in four runs
-#: (203 generations); stages/<S>_low_lower.toml is the ladder's last step on that one seat
-#: (lower_seat.py moves it) with the flight charged as TP_low's ground2 stage did, since
-#: AC_low_lower_run1 went down to 0.438 m by hopping off the seat (17 ms off the ground,
-#: 2.8 BW on landing) where no ladder step before it had left the ground
+#: the seat lowered under one running search ([seat_lowering], stsbio.scenario.seat_lowering)
+#: from a ladder step that stood: strategy -> (that step's seat, its best).  AC's 0.4375 m
+#: step fell in four runs (203 generations).  stages/<S>_low_lower.toml is the ladder's last
+#: step on that one seat, lowered to the study's low seat, with the flight charged as
+#: TP_low's ground2 stage did: AC_low_lower_run1 went down to 0.438 m by hopping off the
+#: seat (17 ms off the ground, 2.8 BW on landing), where no ladder step had left the ground.
+#: It goes down when 2 of 32 stand with the pelvis at least 0.80 m (run 1: 17 % of the
+#: candidates did not fall but sank just below 0.85 m, and one standing candidate in 32 was
+#: a chance), and finishes there with the study's 0.88 m.
 SEAT_LOWERING = {"AC": (0.445, "../init/AC_low_r4450_best.par")}
+SEAT_LOWERING_SETTINGS = {"to": 0.414, "step": 0.0005, "quorum": 0.05, "patience": 6,
+                          "stand_height": 0.80, "finish_height": 0.88}
 
 
 def seat_lowering(ladder_last, strategy: str):
     seat, init = SEAT_LOWERING[strategy]
     return ladder_last.with_changes(
         name=f"{strategy}_low_lower", chair={"seat_heights": None, "seat_height": seat},
-        controller={"init": init},
+        controller={"init": init}, seat_lowering=dict(SEAT_LOWERING_SETTINGS),
+        optimizer={"max_generations": 2000},
         measures=list(ladder_last.measures) + [dict(FLIGHT, weight=20000.0)])
 
 

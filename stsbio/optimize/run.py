@@ -245,6 +245,13 @@ class Run:
             path = folder.write_par(g, self.best["fitness"], self.names, self.best["x"], self.cma.mean, self.cma.stds)
             self.best["par"] = path.name
 
+    def finish(self, reason: str) -> None:
+        """Stop here for a reason of the caller's (a search that drives its own loop with
+        ask/tell: stsbio.scenario.seat_lowering), recorded in status.json as finished."""
+        self.stop_reason = reason
+        self._write_status("finished")
+        self.progress.close()
+
     def step(self, evaluator: Evaluator) -> None:
         """Ask, evaluate with ``evaluator``, tell: one generation."""
         xs = self.ask()

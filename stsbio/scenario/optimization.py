@@ -118,6 +118,9 @@ def optimize_scenario(scenario: Scenario, out_dir: Union[str, Path, None],
     """Optimize; returns an :class:`~stsbio.optimize.OptimizationResult` (one seed) or a
     :class:`~stsbio.optimize.BatchResult` (several)."""
     from ..optimize import CMAESSettings, make_evaluator, optimize, run_batch
+    if scenario["seat_lowering"]["to"] is not None:
+        return _lower_seat(scenario, out_dir, seeds, evaluator, workers, max_generations,
+                           progress)
     opt = scenario["optimizer"]
     objective = SimulationObjective(scenario)
     t = objective.template
@@ -155,3 +158,15 @@ def optimize_scenario(scenario: Scenario, out_dir: Union[str, Path, None],
             writer.flush()
         finally:
             ev.close()
+
+
+def _lower_seat(scenario, out_dir, seeds, evaluator, workers, max_generations, progress):
+    """``[seat_lowering]``: one search whose seat goes down as it stands."""
+    from .seat_lowering import lower_seat
+    if out_dir is None or len(seeds) != 1:
+        raise ValueError(f"{scenario.source or scenario.name}: [seat_lowering] runs one seed "
+                         "into a results folder (its schedule lives there)")
+    result, _ = lower_seat(scenario, Path(out_dir), seed=seeds[0], workers=workers,
+                           evaluator=evaluator, max_generations=max_generations,
+                           log=(lambda s: print(s, flush=True)) if progress else (lambda s: None))
+    return result

@@ -82,12 +82,15 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
     "search": {"states": [], "arm_states": [], "parameters": [], "std": {}, "arm_std": None,
                "scale": {}, "shift": {}, "quiet_arms": False, "arms_from": None, "hold_arms": False},
     "robust": {"offsets": {}},
+    # stsbio.scenario.seat_lowering: the seat lowered from [chair] seat_height to ``to``
+    "seat_lowering": {"to": None, "step": 0.0005, "quorum": 0.25, "patience": 6,
+                      "stand_height": 0.85, "finish_height": None},
     "optimizer": {"popsize": 10, "sigma": 1.0, "seed": 1, "max_generations": 1000,
                   "min_progress": 1e-4, "min_progress_window": 500, "max_errors": None,
                   "evaluator": "process", "workers": None},
 }
 #: sections a file leaves out when they hold only the defaults
-OPTIONAL_SECTIONS = ("search", "robust")
+OPTIONAL_SECTIONS = ("search", "robust", "seat_lowering")
 #: keys a file leaves out when they hold their (empty) default: added after the shipped
 #: scenarios were written, so those files keep their text
 OPTIONAL_KEYS = ("per_side_limbs", "hold_arms")
@@ -100,7 +103,8 @@ _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": fl
           "per_side_limbs": list,
           "parameters": list,
           "arm_std": float, "quiet_arms": bool, "arms_from": str,
-          "hold_arms": bool, "offsets": dict}
+          "hold_arms": bool, "offsets": dict, "to": float, "step": float, "quorum": float,
+          "patience": int, "stand_height": float, "finish_height": float}
 
 
 @dataclass
@@ -295,6 +299,7 @@ def from_dict(raw: Mapping, where: str = "<scenario>", base_dir: Optional[Path] 
             raise ScenarioError(f"{where}: [chair] seat_height and seat_heights: give one "
                                 "(seat_heights' first is the nominal seat)")
         sections["chair"]["seat_heights"] = [float(h) for h in heights]
+    _check_seat_lowering(sections, measures, where)
     over = sections["pose"]["coordinates_deg"]
     if not isinstance(over, dict) or not all(isinstance(v, (int, float)) and
                                              not isinstance(v, bool) for v in over.values()):
@@ -305,3 +310,25 @@ def from_dict(raw: Mapping, where: str = "<scenario>", base_dir: Optional[Path] 
                             "expected 'seated' or 'standing'")
     return Scenario(str(name), sections, [dict(m) for m in measures], source,
                     base_dir or Path.cwd())
+
+
+def _check_seat_lowering(sections, measures, where) -> None:
+    low = sections["seat_lowering"]
+    if low["to"] is None:
+        return
+    start = sections["chair"]["seat_height"]
+    if start is None:
+        raise ScenarioError(f"{where}: [seat_lowering] needs [chair] seat_height (the first "
+                            "seat; seat_heights is for candidates scored on several at once)")
+    if not 0 < low["to"] < start:
+        raise ScenarioError(f"{where}: [seat_lowering] to = {low['to']}: expected a seat "
+                            f"below [chair] seat_height = {start} m")
+    if not low["step"] > 0 or not 0 < low["quorum"] <= 1 or low["patience"] < 1:
+        raise ScenarioError(f"{where}: [seat_lowering] expected step > 0, 0 < quorum <= 1 "
+                            f"and patience >= 1, got {low['step']}, {low['quorum']}, "
+                            f"{low['patience']}")
+    names = {m.get("name", m.get("type")) for m in measures}
+    missing = [n for n in ("Survival", "stands_through") if n not in names]
+    if missing:
+        raise ScenarioError(f"{where}: [seat_lowering] reads whether a candidate stands from "
+                            f"the measures Survival and stands_through; missing {missing}")
