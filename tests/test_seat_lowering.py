@@ -48,9 +48,14 @@ def test_patience_spent_halves_the_step_and_goes_back_towards_the_last_seat_that
     assert not s.after(2, 0, 1, patience=2)           # patience spent
     assert s.step == pytest.approx(0.000625) and s.seat == pytest.approx(0.445 - 0.000625)
     assert s.fails == 0 and s.last_standing == 0.445
-    for g in range(3, 30):                            # never a step below MIN_STEP
+    for g in range(3, 6):                             # halved to MIN_STEP, never below
         s.after(g, 0, 1, patience=1)
     assert s.step == tool.MIN_STEP and s.seat == pytest.approx(0.445 - tool.MIN_STEP)
+    for g in range(6, 9):                             # ... then back on the seat that stood
+        s.after(g, 0, 1, patience=1)
+        assert s.seat == 0.445 and s.step == tool.MIN_STEP
+    assert s.after(9, 1, 1, patience=1)
+    assert s.seat == pytest.approx(0.445 - tool.MIN_STEP * tool.GROW)
 
 
 def test_without_a_seat_that_stood_the_schedule_stays_on_its_first(tool):

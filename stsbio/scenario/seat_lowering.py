@@ -6,7 +6,10 @@ scenario's ``[chair] seat_height`` first); when at least ``quorum`` of a generat
 (:func:`standing`: no fall, the pelvis at least ``stand_height`` m from 1.5 s, no hop the
 study report fails) the seat goes down by ``step``, which then grows by :data:`GROW` (at
 most :data:`MAX_STEP`); after ``patience`` generations without, the step is halved (at
-least :data:`MIN_STEP`) and the seat goes back to that far below the last seat that stood.
+least :data:`MIN_STEP`) and the seat goes back to that far below the last seat that stood
+(a step of MIN_STEP spent: to that seat itself, where the population stood last; AC on
+0.4394 m, 0.125 mm below it, had 2 of 960 candidates standing, the median falling at
+2.45 s).
 Once a generation stands on ``to``, the search goes on there until one candidate stands
 with the pelvis at least ``finish_height`` m (the study's 0.88 m; default: the stand
 height).
@@ -135,8 +138,11 @@ class SeatSchedule:
             return True
         self.fails += 1
         if self.fails >= patience and self.last_standing is not None:
-            self.step = max(self.step / 2, MIN_STEP)
-            self.seat = max(self.target, self.last_standing - self.step)
+            if self.step > MIN_STEP:
+                self.step = max(self.step / 2, MIN_STEP)
+                self.seat = max(self.target, self.last_standing - self.step)
+            else:       # stuck a step below: stand on the last seat that stood again first
+                self.seat = self.last_standing
             self.fails = 0
         return False
 
