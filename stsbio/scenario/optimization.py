@@ -78,6 +78,27 @@ def write_best(objective: SimulationObjective, x, folder: Path, generation: int)
     return info
 
 
+def cmaes_settings(opt: dict, seed, max_generations=None, **changes):
+    """The CMA-ES settings of a scenario's ``[optimizer]`` (``max_generations``: None keeps
+    the scenario's; ``changes`` replace fields)."""
+    from ..optimize import CMAESSettings
+    return CMAESSettings(**dict(
+        dict(popsize=opt["popsize"], sigma=opt["sigma"], seed=int(seed),
+             max_generations=max_generations or opt["max_generations"],
+             min_progress=opt["min_progress"], min_progress_window=opt["min_progress_window"],
+             max_errors=opt["max_errors"]), **changes))
+
+
+def scenario_evaluator(opt: dict, evaluator=None, workers=None):
+    """The evaluator a run uses: ``evaluator`` or ``[optimizer] evaluator``, with
+    ``workers`` (or ``[optimizer] workers``) processes where it is a process pool."""
+    from ..optimize import make_evaluator
+    kind = evaluator or opt["evaluator"]
+    n = workers or opt["workers"]
+    return make_evaluator(kind, **({"max_workers": n} if kind in (None, "process") and n
+                                   else {}))
+
+
 class _BestWriter:
     def __init__(self, objective: SimulationObjective, every: float):
         self.objective, self.every = objective, every
@@ -117,7 +138,7 @@ def optimize_scenario(scenario: Scenario, out_dir: Union[str, Path, None],
                       best_every: float = 60.0):
     """Optimize; returns an :class:`~stsbio.optimize.OptimizationResult` (one seed) or a
     :class:`~stsbio.optimize.BatchResult` (several)."""
-    from ..optimize import CMAESSettings, make_evaluator, optimize, run_batch
+    from ..optimize import optimize, run_batch
     if scenario["seat_lowering"]["to"] is not None:
         return _lower_seat(scenario, out_dir, seeds, evaluator, workers, max_generations,
                            progress)
@@ -125,15 +146,8 @@ def optimize_scenario(scenario: Scenario, out_dir: Union[str, Path, None],
     objective = SimulationObjective(scenario)
     t = objective.template
     free = t.free
-    settings = CMAESSettings(
-        popsize=opt["popsize"], sigma=opt["sigma"], seed=int(seeds[0]),
-        max_generations=max_generations or opt["max_generations"],
-        min_progress=opt["min_progress"], min_progress_window=opt["min_progress_window"],
-        max_errors=opt["max_errors"])
-    kind = evaluator or opt["evaluator"]
-    n_workers = workers or opt["workers"]
-    ev = make_evaluator(kind, **({"max_workers": n_workers} if kind in (None, "process")
-                                 and n_workers else {}))
+    settings = cmaes_settings(opt, seeds[0], max_generations)
+    ev = scenario_evaluator(opt, evaluator, workers)
     root = Path(out_dir) if out_dir is not None else None
     writer = _BestWriter(objective, best_every)
     common = dict(lower=t.min[free], upper=t.max[free], names=objective.free_names(),

@@ -164,9 +164,8 @@ def lower_seat(scenario, folder: Path, *, seed=None, workers=None, max_generatio
     until a candidate finishes on the target; returns the run's
     :class:`~stsbio.optimize.OptimizationResult` (its best is the lowest fitness on any
     seat: read ``standing/`` and ``finished/``) and the :class:`SeatSchedule`."""
-    from ..optimize import CMAESSettings, Run, make_evaluator
-    from .objective import SimulationObjective
-    from .optimization import prepare_folder, write_best
+    from ..optimize import Run
+    from .optimization import cmaes_settings, prepare_folder, scenario_evaluator, write_best
     cfg = scenario["seat_lowering"]
     start, target = scenario["chair"]["seat_height"], cfg["to"]
     floor = stands_floor(scenario)
@@ -177,20 +176,18 @@ def lower_seat(scenario, folder: Path, *, seed=None, workers=None, max_generatio
     sched = (SeatSchedule.load(path) if path.is_file() and (folder / "checkpoint.pkl").is_file()
              else SeatSchedule(seat=start, target=target, step=cfg["step"]))
     prepare_folder(scenario, folder)
-    t = SimulationObjective(scenario).template
+    here = SeatObjective(scenario)     # this process's: the template and each best's replay
+    first = here.objective(start)
+    t = first.template
     opt = scenario["optimizer"]
-    settings = CMAESSettings(popsize=opt["popsize"], sigma=opt["sigma"],
-                             seed=int(opt["seed"] if seed is None else seed),
-                             max_generations=max_generations or opt["max_generations"],
-                             min_progress=0.0, min_progress_window=opt["min_progress_window"])
-    names = [n for n, f in zip(t.names, t.free) if f]
+    # the fitness rises as the seat goes down: no stop for lack of progress
+    settings = cmaes_settings(opt, opt["seed"] if seed is None else seed, max_generations,
+                              min_progress=0.0)
     run = Run(SeatObjective(scenario), t.mean[t.free], t.std[t.free], lower=t.min[t.free],
-              upper=t.max[t.free], names=names, settings=settings, out_dir=folder,
-              resume=True, progress=False)
+              upper=t.max[t.free], names=first.free_names(), settings=settings,
+              out_dir=folder, resume=True, progress=False)
     need = max(1, math.ceil(cfg["quorum"] * settings.popsize))
-    kind = evaluator or opt["evaluator"]
-    n = workers or opt["workers"]
-    ev = make_evaluator(kind, **({"max_workers": n} if kind in (None, "process") and n else {}))
+    ev = scenario_evaluator(opt, evaluator, workers)
     try:
         while not (sched.finished or run.done):
             h, g, last = sched.seat, run.generation, sched.at_target
@@ -204,7 +201,7 @@ def lower_seat(scenario, folder: Path, *, seed=None, workers=None, max_generatio
                 best = min(high if last else up, key=lambda i: results[i].fitness)
                 out = folder / ("finished" if last else "standing")
                 out.mkdir(exist_ok=True)
-                write_best(SimulationObjective(one_seat(scenario, h)), xs[best], out, g)
+                write_best(here.objective(h), xs[best], out, g)
                 for name in ("best.par", "best.sto", "best_measures.json"):
                     with atomic_path(folder / name) as tmp:
                         shutil.copyfile(out / name, tmp)
