@@ -75,6 +75,7 @@ class SeatedPoseRecipe:
     strategy: dict = field(default_factory=dict)  # strategy -> {coordinate: value}
     seat_geometry: tuple = ("butt",)
     legs: tuple = ()
+    ankles: tuple = ()  # per leg: the ankle turned with the knee by ``shank_back_deg``
     hands: dict = field(default_factory=dict)  # strategy -> (HandTarget, ...)
     vertical: str = "pelvis_ty"
     pelvis: str = "pelvis"
@@ -129,6 +130,7 @@ RECIPES: dict[str, SeatedPoseRecipe] = {
         strategy={s: {} for s in STRATEGIES},  # no arms in the planar model
         legs=(("hip_flexion_r", "knee_angle_r", ("heel_r", "toe_r")),
               ("hip_flexion_l", "knee_angle_l", ("heel_l", "toe_l"))),
+        ankles=("ankle_angle_r", "ankle_angle_l"),
         sources=_H1120_SOURCES),
     "MCFB1": SeatedPoseRecipe(
         base={seat: _mcfb1_base(seat) for seat in ("normal", "low")},
@@ -137,6 +139,7 @@ RECIPES: dict[str, SeatedPoseRecipe] = {
         seat_geometry=("butt", "thigh_r", "thigh_l"),
         legs=(("hip_flexion_r", "knee_angle_r", ("heel_r", "toe_medial_r", "toe_lateral_r")),
               ("hip_flexion_l", "knee_angle_l", ("heel_l", "toe_medial_l", "toe_lateral_l"))),
+        ankles=("ankle_angle_r", "ankle_angle_l"),
         hands={"AP": _hands("armrest"), "TP": _hands("thigh")},
         # AP: armrests (0.60 m long) from 0.15 m behind to 0.45 m in front of the pelvis
         # origin's x range, tops 0.20 m above the seat, centres 0.30 m from the midline,

@@ -202,14 +202,19 @@ def default_chair(model: Union[str, Path, ModelSpec], strategy: str = "AC",
 
 
 def seated_pose(model: Union[str, Path, ModelSpec], strategy: str = "AC",
-                seat: str = "normal", chair: Optional[Chair] = None) -> dict[str, float]:
+                seat: str = "normal", chair: Optional[Chair] = None,
+                shank_back_deg: float = 0.0) -> dict[str, float]:
     """Seated coordinate values ``{coordinate: value}`` (rad, m), every coordinate.
 
     ``model``: a shipped model name ("H1120_planar", "MCFB1"), an .osim path, or a
     ModelSpec.  ``seat``: "normal" or "low" picks the source pose and (unless ``chair`` is
     given) the chair height (:meth:`Chair.named`; with armrests for the strategies that
-    need them, AP).  Raises ValueError if the seat geometry does not land on the seat box,
-    the feet cannot reach the floor, or a hand cannot reach its armrest or thigh.
+    need them, AP).  ``shank_back_deg``: each shank turned back about the knee by this
+    much (the knee flexed and the ankle dorsiflexed by it, so the foot stays flat) before
+    the feet are put on the floor: the feet drawn back under the seat, as people draw
+    them back to rise from a low chair.  Raises ValueError if the seat geometry does not
+    land on the seat box, the feet cannot reach the floor, or a hand cannot reach its
+    armrest or thigh.
     """
     from .compile import compile_model
     if strategy not in STRATEGIES:
@@ -227,6 +232,14 @@ def seated_pose(model: Union[str, Path, ModelSpec], strategy: str = "AC",
                          "Chair(armrests=True)")
     values = dict(rec.base[seat])
     values.update(rec.strategy.get(strategy, {}))
+    if shank_back_deg:
+        if len(rec.ankles) != len(rec.legs) or not rec.legs:
+            raise ValueError(f"'{spec.name}': its seated-pose recipe names no ankles, so "
+                             "its shanks cannot be turned back (shank_back_deg)")
+        d = math.radians(shank_back_deg)
+        for (_, knee, _), ankle in zip(rec.legs, rec.ankles):
+            values[knee] -= d
+            values[ankle] += d
     m = compile_model(spec)
     st = m.make_state()
     for k, v in values.items():

@@ -184,3 +184,38 @@ def test_ac_forearms_clear_the_thighs_in_the_lean(spec, model, poses, seat):
         legs = {k: v for k, v in gaps.items() if set(k) & set(arm) and
                 set(k) & {"thigh_r", "thigh_l"}}
         assert legs and min(legs.values()) > 0.01, (tilt, lumbar, hip, min(legs.values()))
+
+
+def _heel_x(model, st, spec):
+    g = _geo(spec)
+    return min(segment(model, st, g[f"heel_{s}"])[0][0] for s in "rl")
+
+
+def _foot_pitch(model, st, spec):
+    """Per side, the heel-to-toe direction's angle to the floor (rad): a flat foot keeps it."""
+    g = _geo(spec)
+    out = []
+    for s in "rl":
+        h = segment(model, st, g[f"heel_{s}"])[0]
+        t = segment(model, st, g[f"toe_medial_{s}"])[0]
+        out.append(math.atan2(t[1] - h[1], t[0] - h[0]))
+    return out
+
+
+def test_shanks_turned_back_draw_the_feet_back_flat(spec, model):
+    """``shank_back_deg``: knee flexed and ankle dorsiflexed by the same angle; the model is
+    still seated, its feet on the floor and flat, and 6 deg draws them ~4.5 cm back."""
+    chair = Chair.named("normal", seat_height=0.4368)
+    a = seated_pose(spec, "AC", "normal", chair=chair)
+    b = seated_pose(spec, "AC", "normal", chair=chair, shank_back_deg=6.0)
+    sa, sb = _state(model, a), _state(model, b)
+    assert _seat_gap(model, sb, spec, chair, ("butt", "thigh_r", "thigh_l")) == pytest.approx(
+        0.0, abs=1e-6)
+    assert _floor_gap(model, sb, spec) == pytest.approx(0.0, abs=1e-6)
+    assert _foot_pitch(model, sb, spec) == pytest.approx(_foot_pitch(model, sa, spec), abs=1e-6)
+    back = _heel_x(model, sa, spec) - _heel_x(model, sb, spec)
+    assert 0.035 < back < 0.055, back
+    for s in "rl":
+        assert b[f"ankle_angle_{s}"] - a[f"ankle_angle_{s}"] == pytest.approx(math.radians(6.0))
+        assert b[f"knee_angle_{s}"] < a[f"knee_angle_{s}"]  # more flexed
+    assert seated_pose(spec, "AC", "normal", chair=chair, shank_back_deg=0.0) == a

@@ -328,3 +328,19 @@ def test_a_per_side_par_for_a_symmetric_controller_is_an_error_naming_the_file()
     with pytest.raises(ScenarioError, match=r"AS_normal\.toml: \[controller\] init: .*"
                                             r"AC_normal/best\.par: 'P1\.CORB_r\.C0'.*per_side_limbs"):
         build(sc)
+
+
+def test_pose_shank_back_draws_the_feet_back():
+    """``[pose] shank_back_deg``: the shanks turned back before the feet are put on the
+    floor; written to TOML only when set, and a string is refused naming the key."""
+    from stsbio.scenario.setup import build
+    sc = load_scenario(PLANAR)
+    assert "shank_back_deg" not in sc.to_toml()
+    base, back = build(sc), build(sc.with_changes(pose={"shank_back_deg": 5.0}))
+    assert "shank_back_deg = 5.0" in sc.with_changes(pose={"shank_back_deg": 5.0}).to_toml()
+    for s in "rl":
+        assert np.degrees(back.initial_q[f"ankle_angle_{s}"]
+                          - base.initial_q[f"ankle_angle_{s}"]) == pytest.approx(5.0)
+        assert back.initial_q[f"knee_angle_{s}"] < base.initial_q[f"knee_angle_{s}"]
+    with pytest.raises(ScenarioError, match="shank_back_deg"):
+        sc.with_changes(pose={"shank_back_deg": "far"})

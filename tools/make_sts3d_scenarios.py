@@ -724,6 +724,21 @@ def seat_lowering(ladder_last, strategy: str):
         measures=list(ladder_last.measures) + [dict(FLIGHT, weight=20000.0)])
 
 
+#: the seat lowered on with the feet drawn back ([pose] shank_back_deg): AC_low_lower's
+#: best at 0.4368 m slid its feet 5 cm back under the seat as it rose (heel 0.283 to 0.218 m
+#: from x 1.4 to 1.6 s) and then drifted backwards behind its heels; with the shanks turned
+#: back 6 deg (4.5 cm) its lean, tuned to feet further forward, throws it forwards, so the
+#: search starts wider (sigma 0.3) on that seat before it lowers it.
+FEET_BACK = {"AC": (0.4368, "../init/AC_low_lower_run4_best.par", 6.0)}
+
+
+def feet_back_lowering(lowering, strategy: str):
+    seat, init, shank = FEET_BACK[strategy]
+    return lowering.with_changes(
+        name=f"{strategy}_low_feet", chair={"seat_height": seat}, controller={"init": init},
+        pose={"shank_back_deg": shank}, optimizer={"sigma": 0.3})
+
+
 def _ladder_optimizer(strategy: str, h: float) -> dict:
     below, sigma = LADDER_SIGMA.get(strategy, (0.0, None))
     out = dict(ROBUST_LADDER_OPTIMIZER, max_generations=LADDER_GENERATIONS.get(
@@ -806,6 +821,8 @@ def main() -> None:
                         write(st, HERE / "stages")
                     if s in SEAT_LOWERING:
                         write(seat_lowering(st, s), HERE / "stages")
+                    if s in FEET_BACK:
+                        write(feet_back_lowering(seat_lowering(st, s), s), HERE / "stages")
 
 
 if __name__ == "__main__":

@@ -183,7 +183,8 @@ def build(scenario: Scenario) -> Setup:
     p = scenario["pose"]
     seat = p["seat"] or scenario["chair"]["seat"]
     try:
-        q0 = seated_pose(spec, p["strategy"], seat, chair=chair)
+        q0 = seated_pose(spec, p["strategy"], seat, chair=chair,
+                         shank_back_deg=p["shank_back_deg"])
         q0.update(_coordinates_deg(model, p["coordinates_deg"]))
         if p["posture"] == "standing":
             q0 = _standing_with_arms(spec, model, q0, p["lean_deg"])

@@ -17,6 +17,8 @@ A scenario is a TOML file (or the same structure as a dict, for scripted batches
     lean_deg = 3.0                   # flat, leaning forward lean_deg about the ankles
     coordinates_deg = {}             # rotational coordinates set over the recipe's pose
                                      # (deg), e.g. {elbow_flex_r = 90.0}
+    shank_back_deg = 0.0             # shanks turned back about the knees (knee flexed,
+                                     # ankle dorsiflexed): feet drawn back under the seat
     [simulation]
     duration = 3.0                   # s
     dt = 0.001                       # s
@@ -71,7 +73,7 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
     "chair": {"seat": "normal", "seat_height": None, "seat_heights": None, "armrests": None,
               "armrest_height": None, "armrest_x": None, "armrest_z": None},
     "pose": {"strategy": "AC", "seat": None, "posture": "seated", "lean_deg": 3.0,
-             "coordinates_deg": {}},
+             "coordinates_deg": {}, "shank_back_deg": 0.0},
     "simulation": {"duration": 3.0, "dt": 0.001, "fall_height": 0.8, "fall_after": 1.5,
                    "joint_load_every": 10, "record_every": 1},
     "controller": {"gains": "thesis", "symmetric": False, "per_side_limbs": [],
@@ -93,13 +95,14 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
 OPTIONAL_SECTIONS = ("search", "robust", "seat_lowering")
 #: keys a file leaves out when they hold their (empty) default: added after the shipped
 #: scenarios were written, so those files keep their text
-OPTIONAL_KEYS = ("per_side_limbs", "hold_arms")
+OPTIONAL_KEYS = ("per_side_limbs", "hold_arms", "shank_back_deg")
 _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": float,
           "joint_load_every": int, "record_every": int, "symmetric": bool,
           "use_init_std": bool, "init_use_best": bool, "init_std_factor": float, "init_std_offset": float,
           "control_step": float, "popsize": int, "sigma": float, "seed": int,
           "max_generations": int, "min_progress": float, "min_progress_window": int,
-          "posture": str, "lean_deg": float, "states": list, "arm_states": list,
+          "posture": str, "lean_deg": float, "shank_back_deg": float, "states": list,
+          "arm_states": list,
           "per_side_limbs": list,
           "parameters": list,
           "arm_std": float, "quiet_arms": bool, "arms_from": str,
