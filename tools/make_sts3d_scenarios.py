@@ -25,6 +25,7 @@ from pathlib import Path
 
 from stsbio.poses import seated_pose
 from stsbio.scenario import load_scenario
+from stsbio.scenario.spec import DEFAULTS as SCENARIO_DEFAULTS
 
 HERE = Path(__file__).resolve().parents[1] / "studies" / "sts3d"
 STRATEGIES = ("AC", "AS", "AP", "TP")
@@ -739,6 +740,15 @@ def feet_back_lowering(lowering, strategy: str):
         pose={"shank_back_deg": shank}, optimizer={"sigma": 0.3})
 
 
+def feet_back_final(feet_back):
+    """The feet-back lowering's finished best on the study's low seat itself, searched on
+    with every measure of the lowering (the flight charged too), no seat schedule."""
+    return feet_back.with_changes(
+        name=f"{feet_back.name}_final", chair={"seat": "low", "seat_height": None},
+        seat_lowering=dict(SCENARIO_DEFAULTS["seat_lowering"]), controller={"init": f"../results/{feet_back.name}/best.par"},
+        optimizer={"sigma": 0.1, "max_generations": 300})
+
+
 def _ladder_optimizer(strategy: str, h: float) -> dict:
     below, sigma = LADDER_SIGMA.get(strategy, (0.0, None))
     out = dict(ROBUST_LADDER_OPTIMIZER, max_generations=LADDER_GENERATIONS.get(
@@ -822,7 +832,9 @@ def main() -> None:
                     if s in SEAT_LOWERING:
                         write(seat_lowering(st, s), HERE / "stages")
                     if s in FEET_BACK:
-                        write(feet_back_lowering(seat_lowering(st, s), s), HERE / "stages")
+                        feet = feet_back_lowering(seat_lowering(st, s), s)
+                        write(feet, HERE / "stages")
+                        write(feet_back_final(feet), HERE / "stages")
 
 
 if __name__ == "__main__":
