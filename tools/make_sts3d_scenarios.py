@@ -725,19 +725,26 @@ def seat_lowering(ladder_last, strategy: str):
         measures=list(ladder_last.measures) + [dict(FLIGHT, weight=20000.0)])
 
 
-#: the seat lowered on with the feet drawn back ([pose] shank_back_deg): AC_low_lower's
-#: best at 0.4368 m slid its feet 5 cm back under the seat as it rose (heel 0.283 to 0.218 m
-#: from x 1.4 to 1.6 s) and then drifted backwards behind its heels; with the shanks turned
-#: back 6 deg (4.5 cm) its lean, tuned to feet further forward, throws it forwards, so the
-#: search starts wider (sigma 0.3) on that seat before it lowers it.
-FEET_BACK = {"AC": (0.4368, "../init/AC_low_lower_run4_best.par", 6.0)}
+#: the seat lowered on with the feet drawn back ([pose] shank_back_deg), stage by stage:
+#: strategy -> ((stage, start seat, start .par, shank_back_deg), ...), each stage from the
+#: one before's lowest standing best on the seat it stood on.  AC_low_lower's best at
+#: 0.4368 m slid its feet 5 cm back under the seat as it rose (heel 0.283 to 0.218 m from
+#: 1.4 to 1.6 s) and then drifted backwards behind its heels; with the shanks turned back
+#: 6 deg (4.5 cm) its lean, tuned to feet further forward, threw it forwards, so each stage
+#: starts wider (sigma 0.3) on its seat before it lowers it.  AC_low_feet (run 1) stood from
+#: generation 65 and went 0.4368 -> 0.4187 m in 420 generations, the last 80 only 0.7 mm
+#: (sigma down from 0.3 to 0.008; below, the rise jackknifed forwards: hip flexed 125 deg,
+#: pelvis tilt -85 deg, while the knees straightened), so AC_low_feet2 draws the feet back
+#: 3 deg more and starts wide again.
+FEET_BACK = {"AC": (("feet", 0.4368, "../init/AC_low_lower_run4_best.par", 6.0),
+                    ("feet2", 0.41874, "../init/AC_low_feet_run1_best.par", 9.0))}
 
 
-def feet_back_lowering(lowering, strategy: str):
-    seat, init, shank = FEET_BACK[strategy]
-    return lowering.with_changes(
-        name=f"{strategy}_low_feet", chair={"seat_height": seat}, controller={"init": init},
+def feet_back_lowerings(lowering, strategy: str) -> list:
+    return [lowering.with_changes(
+        name=f"{strategy}_low_{stage}", chair={"seat_height": seat}, controller={"init": init},
         pose={"shank_back_deg": shank}, optimizer={"sigma": 0.3})
+        for stage, seat, init, shank in FEET_BACK[strategy]]
 
 
 def feet_back_final(feet_back):
@@ -832,9 +839,10 @@ def main() -> None:
                     if s in SEAT_LOWERING:
                         write(seat_lowering(st, s), HERE / "stages")
                     if s in FEET_BACK:
-                        feet = feet_back_lowering(seat_lowering(st, s), s)
-                        write(feet, HERE / "stages")
-                        write(feet_back_final(feet), HERE / "stages")
+                        feet = feet_back_lowerings(seat_lowering(st, s), s)
+                        for sc in feet:
+                            write(sc, HERE / "stages")
+                        write(feet_back_final(feet[-1]), HERE / "stages")
 
 
 if __name__ == "__main__":
