@@ -734,10 +734,14 @@ def seat_lowering(ladder_last, strategy: str):
 #: starts wider (sigma 0.3) on its seat before it lowers it.  AC_low_feet (run 1) stood from
 #: generation 65 and went 0.4368 -> 0.4187 m in 420 generations, the last 80 only 0.7 mm
 #: (sigma down from 0.3 to 0.008; below, the rise jackknifed forwards: hip flexed 125 deg,
-#: pelvis tilt -85 deg, while the knees straightened), so AC_low_feet2 draws the feet back
-#: 3 deg more and starts wide again.
+#: pelvis tilt -85 deg, while the knees straightened), so AC_low_feet2 drew the feet back
+#: 3 deg more and started wide again: in 180 generations 6 single candidates stood, none
+#: after generation 65, and the search settled where the rise falls (median fitness
+#: 4820-4900 from generation 100); AC_low_feet was resumed instead (FEET_BACK_FINAL).
 FEET_BACK = {"AC": (("feet", 0.4368, "../init/AC_low_lower_run4_best.par", 6.0),
                     ("feet2", 0.41874, "../init/AC_low_feet_run1_best.par", 9.0))}
+#: the stage whose finished best the final stage searches on the low seat
+FEET_BACK_FINAL = {"AC": "feet"}
 
 
 def feet_back_lowerings(lowering, strategy: str) -> list:
@@ -842,7 +846,9 @@ def main() -> None:
                         feet = feet_back_lowerings(seat_lowering(st, s), s)
                         for sc in feet:
                             write(sc, HERE / "stages")
-                        write(feet_back_final(feet[-1]), HERE / "stages")
+                        final = f"{s}_low_{FEET_BACK_FINAL[s]}"
+                        write(feet_back_final(next(x for x in feet if x.name == final)),
+                              HERE / "stages")
 
 
 if __name__ == "__main__":
