@@ -726,20 +726,24 @@ def seat_lowering(ladder_last, strategy: str):
 
 
 #: the seat lowered on with the feet drawn back ([pose] shank_back_deg), stage by stage:
-#: strategy -> ((stage, start seat, start .par, shank_back_deg), ...), each stage from the
+#: strategy -> ((stage, start seat, start .par, shank_back_deg, sigma), ...), each stage from the
 #: one before's lowest standing best on the seat it stood on.  AC_low_lower's best at
-#: 0.4368 m slid its feet 5 cm back under the seat as it rose (heel 0.283 to 0.218 m from
+#: 0.4368 m slid its feet 6.5 cm back under the seat as it rose (heel 0.283 to 0.218 m from
 #: 1.4 to 1.6 s) and then drifted backwards behind its heels; with the shanks turned back
-#: 6 deg (4.5 cm) its lean, tuned to feet further forward, threw it forwards, so each stage
-#: starts wider (sigma 0.3) on its seat before it lowers it.  AC_low_feet (run 1) stood from
+#: 6 deg (4.5 cm) its lean, tuned to feet further forward, threw it forwards, so the first
+#: stages start wider (sigma 0.3) on their seat before they lower it.  AC_low_feet (run 1) stood from
 #: generation 65 and went 0.4368 -> 0.4187 m in 420 generations, the last 80 only 0.7 mm
 #: (sigma down from 0.3 to 0.008; below, the rise jackknifed forwards: hip flexed 125 deg,
 #: pelvis tilt -85 deg, while the knees straightened), so AC_low_feet2 drew the feet back
 #: 3 deg more and started wide again: in 180 generations 6 single candidates stood, none
 #: after generation 65, and the search settled where the rise falls (median fitness
 #: 4820-4900 from generation 100); AC_low_feet was resumed instead (FEET_BACK_FINAL).
-FEET_BACK = {"AC": (("feet", 0.4368, "../init/AC_low_lower_run4_best.par", 6.0),
-                    ("feet2", 0.41874, "../init/AC_low_feet_run1_best.par", 9.0))}
+#: Resumed, AC_low_feet crept on to 0.41806 m by generation 585 (0.15 mm in its last 80,
+#: sigma 0.008), so AC_low_feet3 restarts it there with the feet as they were and sigma
+#: 0.1, between run 1's collapsed spread and the 0.3 that lost feet2's stand.
+FEET_BACK = {"AC": (("feet", 0.4368, "../init/AC_low_lower_run4_best.par", 6.0, 0.3),
+                    ("feet2", 0.41874, "../init/AC_low_feet_run1_best.par", 9.0, 0.3),
+                    ("feet3", 0.41806, "../init/AC_low_feet_run1_gen565_best.par", 6.0, 0.1))}
 #: the stage whose finished best the final stage searches on the low seat
 FEET_BACK_FINAL = {"AC": "feet"}
 
@@ -747,8 +751,8 @@ FEET_BACK_FINAL = {"AC": "feet"}
 def feet_back_lowerings(lowering, strategy: str) -> list:
     return [lowering.with_changes(
         name=f"{strategy}_low_{stage}", chair={"seat_height": seat}, controller={"init": init},
-        pose={"shank_back_deg": shank}, optimizer={"sigma": 0.3})
-        for stage, seat, init, shank in FEET_BACK[strategy]]
+        pose={"shank_back_deg": shank}, optimizer={"sigma": sigma})
+        for stage, seat, init, shank, sigma in FEET_BACK[strategy]]
 
 
 def feet_back_final(feet_back):
@@ -756,7 +760,8 @@ def feet_back_final(feet_back):
     with every measure of the lowering (the flight charged too), no seat schedule."""
     return feet_back.with_changes(
         name=f"{feet_back.name}_final", chair={"seat": "low", "seat_height": None},
-        seat_lowering=dict(SCENARIO_DEFAULTS["seat_lowering"]), controller={"init": f"../results/{feet_back.name}/best.par"},
+        seat_lowering=dict(SCENARIO_DEFAULTS["seat_lowering"]),
+        controller={"init": f"../results/{feet_back.name}/best.par"},
         optimizer={"sigma": 0.1, "max_generations": 300})
 
 
