@@ -745,7 +745,7 @@ FEET_BACK = {"AC": (("feet", 0.4368, "../init/AC_low_lower_run4_best.par", 6.0, 
                     ("feet2", 0.41874, "../init/AC_low_feet_run1_best.par", 9.0, 0.3),
                     ("feet3", 0.41806, "../init/AC_low_feet_run1_gen565_best.par", 6.0, 0.1))}
 #: the stage whose finished best the final stage searches on the low seat
-FEET_BACK_FINAL = {"AC": "feet"}
+FEET_BACK_FINAL = {"AC": "feet3"}
 
 
 def feet_back_lowerings(lowering, strategy: str) -> list:
