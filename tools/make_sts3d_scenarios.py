@@ -740,12 +740,15 @@ def seat_lowering(ladder_last, strategy: str):
 #: 4820-4900 from generation 100); AC_low_feet was resumed instead (FEET_BACK_FINAL).
 #: Resumed, AC_low_feet crept on to 0.41806 m by generation 585 (0.15 mm in its last 80,
 #: sigma 0.008), so AC_low_feet3 restarts it there with the feet as they were and sigma
-#: 0.1, between run 1's collapsed spread and the 0.3 that lost feet2's stand.
+#: 0.1, between run 1's collapsed spread and the 0.3 that lost feet2's stand: it stood
+#: again from generation 51 and went 0.41806 -> 0.41519 m by 333 (sigma 0.0035 by 349),
+#: so AC_low_feet4 restarts it the same way from there.
 FEET_BACK = {"AC": (("feet", 0.4368, "../init/AC_low_lower_run4_best.par", 6.0, 0.3),
                     ("feet2", 0.41874, "../init/AC_low_feet_run1_best.par", 9.0, 0.3),
-                    ("feet3", 0.41806, "../init/AC_low_feet_run1_gen565_best.par", 6.0, 0.1))}
+                    ("feet3", 0.41806, "../init/AC_low_feet_run1_gen565_best.par", 6.0, 0.1),
+                    ("feet4", 0.41519, "../init/AC_low_feet3_run1_best.par", 6.0, 0.1))}
 #: the stage whose finished best the final stage searches on the low seat
-FEET_BACK_FINAL = {"AC": "feet3"}
+FEET_BACK_FINAL = {"AC": "feet4"}
 
 
 def feet_back_lowerings(lowering, strategy: str) -> list:
