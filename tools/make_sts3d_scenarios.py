@@ -726,13 +726,13 @@ def seat_lowering(ladder_last, strategy: str):
 
 
 #: the seat lowered on with the feet drawn back ([pose] shank_back_deg), stage by stage:
-#: strategy -> ((stage, start seat, start .par, shank_back_deg, sigma), ...), each stage from the
-#: one before's lowest standing best on the seat it stood on.  AC_low_lower's best at
+#: strategy -> ((stage, start seat, start .par, shank_back_deg, sigma), ...), each stage
+#: from the one before's lowest standing best on the seat it stood on.  AC_low_lower's best at
 #: 0.4368 m slid its feet 6.5 cm back under the seat as it rose (heel 0.283 to 0.218 m from
 #: 1.4 to 1.6 s) and then drifted backwards behind its heels; with the shanks turned back
 #: 6 deg (4.5 cm) its lean, tuned to feet further forward, threw it forwards, so the first
-#: stages start wider (sigma 0.3) on their seat before they lower it.  AC_low_feet (run 1) stood from
-#: generation 65 and went 0.4368 -> 0.4187 m in 420 generations, the last 80 only 0.7 mm
+#: stages start wider (sigma 0.3) on their seat before they lower it.  AC_low_feet (run 1)
+#: stood from generation 65 and went 0.4368 -> 0.4187 m in 420 generations, the last 80 only 0.7 mm
 #: (sigma down from 0.3 to 0.008; below, the rise jackknifed forwards: hip flexed 125 deg,
 #: pelvis tilt -85 deg, while the knees straightened), so AC_low_feet2 drew the feet back
 #: 3 deg more and started wide again: in 180 generations 6 single candidates stood, none
@@ -752,6 +752,7 @@ FEET_BACK_FINAL = {"AC": "feet4"}
 
 
 def feet_back_lowerings(lowering, strategy: str) -> list:
+    """FEET_BACK's stages: the seat-lowering stage from each start, the feet drawn back."""
     return [lowering.with_changes(
         name=f"{strategy}_low_{stage}", chair={"seat_height": seat}, controller={"init": init},
         pose={"shank_back_deg": shank}, optimizer={"sigma": sigma})
