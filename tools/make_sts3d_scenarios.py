@@ -742,7 +742,8 @@ def seat_lowering(ladder_last, strategy: str):
 #: sigma 0.008), so AC_low_feet3 restarts it there with the feet as they were and sigma
 #: 0.1, between run 1's collapsed spread and the 0.3 that lost feet2's stand: it stood
 #: again from generation 51 and went 0.41806 -> 0.41519 m by 333 (sigma 0.0035 by 349),
-#: so AC_low_feet4 restarts it the same way from there.
+#: so AC_low_feet4 restarts it the same way from there: 2 of 32 stood at generation 58, and it
+#: reached the study's 0.414 m at generation 88 (the pelvis 0.849 m at 1.5 s: no finish yet).
 FEET_BACK = {"AC": (("feet", 0.4368, "../init/AC_low_lower_run4_best.par", 6.0, 0.3),
                     ("feet2", 0.41874, "../init/AC_low_feet_run1_best.par", 9.0, 0.3),
                     ("feet3", 0.41806, "../init/AC_low_feet_run1_gen565_best.par", 6.0, 0.1),
