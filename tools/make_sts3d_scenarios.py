@@ -851,9 +851,10 @@ def main() -> None:
                     for st in robust_ladder(sc, s):
                         write(st, HERE / "stages")
                     if s in SEAT_LOWERING:
-                        write(seat_lowering(st, s), HERE / "stages")
+                        lowering = seat_lowering(st, s)
+                        write(lowering, HERE / "stages")
                     if s in FEET_BACK:
-                        feet = feet_back_lowerings(seat_lowering(st, s), s)
+                        feet = feet_back_lowerings(lowering, s)
                         for sc in feet:
                             write(sc, HERE / "stages")
                         final = f"{s}_low_{FEET_BACK_FINAL[s]}"
