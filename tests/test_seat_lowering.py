@@ -176,6 +176,21 @@ def test_the_section_is_checked_when_the_scenario_loads(tmp_path):
         load_scenario(tmp_path / "b.toml")
 
 
+def test_a_lowering_that_starts_on_its_target_only_waits_for_a_finish(tool, tmp_path):
+    """``to`` equal to the first seat is allowed: the seat never moves, a generation that
+    meets the quorum puts the schedule at the target, and the first finisher ends it."""
+    from stsbio.scenario import load_scenario
+    _scenario(tmp_path)
+    text = (tmp_path / "s.toml").read_text()
+    (tmp_path / "t.toml").write_text(text.replace("to = 0.414", "to = 0.445"))
+    assert load_scenario(tmp_path / "t.toml")["seat_lowering"]["to"] == 0.445
+    sched = tool.SeatSchedule(seat=0.445, target=0.445, step=0.0005)
+    assert not sched.after(0, 0, quorum=2, patience=1) and not sched.at_target
+    assert sched.after(1, 2, quorum=2, patience=1) and sched.at_target and sched.seat == 0.445
+    assert not sched.after(2, 30, quorum=2, patience=1) and not sched.finished
+    assert sched.after(3, 30, quorum=2, patience=1, n_finished=1) and sched.finished
+
+
 def test_the_loop_lowers_the_seat_finishes_on_the_target_and_resumes(tool, tmp_path,
                                                                     monkeypatch):
     """A stub stands on every seat above 0.4435 m (with the pelvis 0.86 m, the finish

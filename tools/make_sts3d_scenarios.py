@@ -747,16 +747,25 @@ def seat_lowering(ladder_last, strategy: str):
 FEET_BACK = {"AC": (("feet", 0.4368, "../init/AC_low_lower_run4_best.par", 6.0, 0.3),
                     ("feet2", 0.41874, "../init/AC_low_feet_run1_best.par", 9.0, 0.3),
                     ("feet3", 0.41806, "../init/AC_low_feet_run1_gen565_best.par", 6.0, 0.1),
-                    ("feet4", 0.41519, "../init/AC_low_feet3_run1_best.par", 6.0, 0.1))}
+                    ("feet4", 0.41519, "../init/AC_low_feet3_run1_best.par", 6.0, 0.1),
+                    ("feet5", 0.414, "../init/AC_low_feet4_run1_mean.par", 6.0, 0.1))}
+#: On 0.414 m AC_low_feet4 stood (27 of 32 by generation 209) but never finished: its
+#: mean rose from the seat at 1.15 s and had the pelvis 0.848 m at 1.5 s, the 140 its
+#: stands_through charged balanced against the 220 of capture_late.  An earlier P1 -> P2
+#: transition alone falls backwards (0.05 s earlier: down by 2 s), so AC_low_feet5
+#: restarts from feet4's mean (generation 212) with sigma 0.1 and stands_through charged
+#: 10000 per m instead of 3000, to trade the late balance for the earlier rise.
+FEET_BACK_WEIGHTS = {("AC", "feet5"): {"stands_through": 10000.0}}
 #: the stage whose finished best the final stage searches on the low seat
-FEET_BACK_FINAL = {"AC": "feet4"}
+FEET_BACK_FINAL = {"AC": "feet5"}
 
 
 def feet_back_lowerings(lowering, strategy: str) -> list:
     """FEET_BACK's stages: the seat-lowering stage from each start, the feet drawn back."""
     return [lowering.with_changes(
         name=f"{strategy}_low_{stage}", chair={"seat_height": seat}, controller={"init": init},
-        pose={"shank_back_deg": shank}, optimizer={"sigma": sigma})
+        pose={"shank_back_deg": shank}, optimizer={"sigma": sigma},
+        measures=reweighed(lowering.measures, FEET_BACK_WEIGHTS.get((strategy, stage), {})))
         for stage, seat, init, shank, sigma in FEET_BACK[strategy]]
 
 

@@ -323,9 +323,9 @@ def _check_seat_lowering(sections, measures, where) -> None:
     if start is None:
         raise ScenarioError(f"{where}: [seat_lowering] needs [chair] seat_height (the first "
                             "seat; seat_heights is for candidates scored on several at once)")
-    if not 0 < low["to"] < start:
+    if not 0 < low["to"] <= start:   # to == start: search on the target until one finishes
         raise ScenarioError(f"{where}: [seat_lowering] to = {low['to']}: expected a seat "
-                            f"below [chair] seat_height = {start} m")
+                            f"at or below [chair] seat_height = {start} m")
     if not low["step"] > 0 or not 0 < low["quorum"] <= 1 or low["patience"] < 1:
         raise ScenarioError(f"{where}: [seat_lowering] expected step > 0, 0 < quorum <= 1 "
                             f"and patience >= 1, got {low['step']}, {low['quorum']}, "
