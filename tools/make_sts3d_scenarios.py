@@ -748,16 +748,24 @@ FEET_BACK = {"AC": (("feet", 0.4368, "../init/AC_low_lower_run4_best.par", 6.0, 
                     ("feet2", 0.41874, "../init/AC_low_feet_run1_best.par", 9.0, 0.3),
                     ("feet3", 0.41806, "../init/AC_low_feet_run1_gen565_best.par", 6.0, 0.1),
                     ("feet4", 0.41519, "../init/AC_low_feet3_run1_best.par", 6.0, 0.1),
-                    ("feet5", 0.414, "../init/AC_low_feet4_run1_mean.par", 6.0, 0.1))}
+                    ("feet5", 0.414, "../init/AC_low_feet4_run1_mean.par", 6.0, 0.1),
+                    ("feet6", 0.414, "../init/AC_low_feet5_run1_mean.par", 6.0, 0.1))}
 #: On 0.414 m AC_low_feet4 stood (27 of 32 by generation 209) but never finished: its
 #: mean rose from the seat at 1.15 s and had the pelvis 0.848 m at 1.5 s, the 140 its
 #: stands_through charged balanced against the 220 of capture_late.  An earlier P1 -> P2
 #: transition alone falls backwards (0.05 s earlier: down by 2 s), so AC_low_feet5
 #: restarts from feet4's mean (generation 212) with sigma 0.1 and stands_through charged
 #: 10000 per m instead of 3000, to trade the late balance for the earlier rise.
-FEET_BACK_WEIGHTS = {("AC", "feet5"): {"stands_through": 10000.0}}
+#: It stood again from generation 46 (29 of 32 by 181) and its shortfall went 0.047 ->
+#: 0.030 m by generation 170, with the seat left at 1.14 s all along (SeatOffTime 0.241)
+#: and sigma 0.009: the rise got faster, not earlier.  Its mean moved 0.01 s earlier by
+#: hand (P1.duration) falls backwards by 2.3 s; with the shanks 1 deg further back, forwards
+#: by 2.8 s.  So AC_low_feet6 restarts from feet5's mean (generation 188) with sigma 0.1 and
+#: SeatOffTime charged 1000 per s after 0.9 s instead of 100: to leave the seat earlier.
+FEET_BACK_WEIGHTS = {("AC", "feet5"): {"stands_through": 10000.0},
+                     ("AC", "feet6"): {"stands_through": 10000.0, "SeatOffTime": 1000.0}}
 #: the stage whose finished best the final stage searches on the low seat
-FEET_BACK_FINAL = {"AC": "feet5"}
+FEET_BACK_FINAL = {"AC": "feet6"}
 
 
 def feet_back_lowerings(lowering, strategy: str) -> list:
