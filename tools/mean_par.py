@@ -34,7 +34,8 @@ def run_mean(folder: Path) -> tuple[list[str], np.ndarray, int]:
     if ck is None:
         raise SystemExit(f"{folder}: no checkpoint.pkl (not a run folder, or no generation done)")
     es = ck["cmaes"]["es"]
-    return list(ck["meta"]["names"]), np.asarray(es.result.xfavorite, dtype=float), int(es.countiter)
+    mean = np.asarray(es.result.xfavorite, dtype=float)
+    return list(ck["meta"]["names"]), mean, int(es.countiter)
 
 
 def mean_par(folder: Path, start: ParameterSet) -> ParameterSet:
