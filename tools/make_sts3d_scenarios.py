@@ -777,14 +777,25 @@ def feet_back_lowerings(lowering, strategy: str) -> list:
         for stage, seat, init, shank, sigma in FEET_BACK[strategy]]
 
 
+#: AC_low_feet6's finisher (generation 294) passed every report check but one: its trunk
+#: ended 38 deg from upright (the report asks 30).  The final stage searches on from it
+#: with trunk_upright charged 20x and the finish itself charged (0.88 m from 1.5 s, 0.1
+#: per mm short), a small sigma to stay by the finisher.
+FEET_BACK_FINAL_WEIGHTS = {"trunk_upright": 2.0}
+FINISH = {"type": "PelvisHeight", "name": "finish", "min_height": 0.88, "start_time": 1.5,
+          "aggregate": "max", "weight": 100000.0}
+
+
 def feet_back_final(feet_back):
-    """The feet-back lowering's finished best on the study's low seat itself, searched on
-    with every measure of the lowering (the flight charged too), no seat schedule."""
+    """The feet-back lowering's finisher on the study's low seat itself, searched on with
+    every measure of the lowering (the flight charged too), the trunk's uprightness and
+    the finish charged more, no seat schedule."""
+    measures = reweighed(feet_back.measures, FEET_BACK_FINAL_WEIGHTS) + [dict(FINISH)]
     return feet_back.with_changes(
         name=f"{feet_back.name}_final", chair={"seat": "low", "seat_height": None},
-        seat_lowering=dict(SCENARIO_DEFAULTS["seat_lowering"]),
-        controller={"init": f"../results/{feet_back.name}/best.par"},
-        optimizer={"sigma": 0.1, "max_generations": 300})
+        seat_lowering=dict(SCENARIO_DEFAULTS["seat_lowering"]), measures=measures,
+        controller={"init": f"../init/{feet_back.name}_run1_best.par"},
+        optimizer={"sigma": 0.02, "max_generations": 100})
 
 
 def _ladder_optimizer(strategy: str, h: float) -> dict:
