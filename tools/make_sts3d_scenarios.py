@@ -760,7 +760,7 @@ FEET_BACK = {"AC": (("feet", 0.4368, "../init/AC_low_lower_run4_best.par", 6.0, 
 #: 0.030 m by generation 170, with the seat left at 1.14 s all along (SeatOffTime 0.241)
 #: and sigma 0.009: the rise got faster, not earlier.  Its mean moved 0.01 s earlier by
 #: hand (P1.duration) falls backwards by 2.3 s; with the shanks 1 deg further back, forwards
-#: by 2.8 s.  So AC_low_feet6 restarts from feet5's mean (generation 188) with sigma 0.1 and
+#: by 2.8 s.  So AC_low_feet6 restarts from feet5's mean (generation 187) with sigma 0.1 and
 #: SeatOffTime charged 1000 per s after 0.9 s instead of 100: to leave the seat earlier.
 FEET_BACK_WEIGHTS = {("AC", "feet5"): {"stands_through": 10000.0},
                      ("AC", "feet6"): {"stands_through": 10000.0, "SeatOffTime": 1000.0}}
@@ -778,24 +778,32 @@ def feet_back_lowerings(lowering, strategy: str) -> list:
 
 
 #: AC_low_feet6's finisher (generation 294) passed every report check but one: its trunk
-#: ended 38 deg from upright (the report asks 30).  The final stage searches on from it
-#: with trunk_upright charged 20x and the finish itself charged (0.88 m from 1.5 s, 0.1
-#: per mm short), a small sigma to stay by the finisher.
+#: ended 38 deg from upright (the report asks 30).  Searched on from it with sigma 0.02
+#: (trunk_upright charged 20x, the finish charged), nearly every candidate fell (median
+#: fitness 98000 for 14 generations, none better than the start).  By hand, the stand
+#: state's thorax target 0.1 rad further back ends the trunk 20 deg forward, and with the
+#: lumbar target 0.1 rad forward too 15 deg, the pelvis then at least 0.885 m (0.880
+#: before): FEET_BACK_FINAL_SHIFT, declared in the final stage's [search].  The final
+#: stage searches on from there with a sigma near the one feet6 ended with (0.0037),
+#: trunk_upright charged 20x and the finish itself charged (0.88 m from 1.5 s, 0.1 per
+#: mm short).
+FEET_BACK_FINAL_SHIFT = {r"^P3\.thorax_extension\.P0$": 0.1, r"^P3\.lumbar_extension\.P0$": -0.1}
 FEET_BACK_FINAL_WEIGHTS = {"trunk_upright": 2.0}
 FINISH = {"type": "PelvisHeight", "name": "finish", "min_height": 0.88, "start_time": 1.5,
           "aggregate": "max", "weight": 100000.0}
 
 
 def feet_back_final(feet_back):
-    """The feet-back lowering's finisher on the study's low seat itself, searched on with
-    every measure of the lowering (the flight charged too), the trunk's uprightness and
-    the finish charged more, no seat schedule."""
+    """The feet-back lowering's finisher on the study's low seat itself, its stand state's
+    trunk targets shifted back, searched on with every measure of the lowering (the flight
+    charged too), the trunk's uprightness and the finish charged more, no seat schedule."""
     measures = reweighed(feet_back.measures, FEET_BACK_FINAL_WEIGHTS) + [dict(FINISH)]
     return feet_back.with_changes(
         name=f"{feet_back.name}_final", chair={"seat": "low", "seat_height": None},
         seat_lowering=dict(SCENARIO_DEFAULTS["seat_lowering"]), measures=measures,
         controller={"init": f"../init/{feet_back.name}_run1_best.par"},
-        optimizer={"sigma": 0.02, "max_generations": 100})
+        search={"shift": dict(FEET_BACK_FINAL_SHIFT)},
+        optimizer={"sigma": 0.005, "max_generations": 60})
 
 
 def _ladder_optimizer(strategy: str, h: float) -> dict:

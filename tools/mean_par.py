@@ -15,7 +15,7 @@ The 3-D study's starts made this way:
 * ``init/AC_low_feet4_run1_mean.par`` (AC_low_feet5's start): results/AC_low_feet4 at
   generation 212, START ``init/AC_low_feet3_run1_best.par``;
 * ``init/AC_low_feet5_run1_mean.par`` (AC_low_feet6's start): results/AC_low_feet5 at
-  generation 188, START ``init/AC_low_feet4_run1_mean.par``.
+  generation 187, START ``init/AC_low_feet4_run1_mean.par``.
 """
 from __future__ import annotations
 
