@@ -168,21 +168,24 @@ def test_a_step_searches_stand_then_rise_and_stand_then_everything_then_stand(
     assert starts == [("TP_low_r4275_restand", ("P3",))]
 
 
-def test_study_runs_ac_low_down_its_whole_ladder(tool):
-    """study.toml's AC_low stages (what ``stsbio study --optimize`` runs) are AC_low_490 and
-    then every step of AC's ladder, in order, so the list cannot drift from ROBUST_LADDERS."""
+def test_ac_lows_chain_starts_from_its_ladders_last_standing_step(tool):
+    """AC_low's solution came down AC's ladder to 0.445 m (AC_low_r4450, a ladder step) and
+    on from there by runs that lowered the seat under one search: study.toml runs that
+    chain (tools/make_sts3d_chains.py), whose root is that step's best, and whose first run
+    read it."""
     import tomllib
+    chains = load("tools/make_sts3d_chains.py")
     study = tomllib.loads((REPO / "studies/sts3d/study.toml").read_text())
     cond = next(c for c in study["conditions"]
                 if (c["strategy"], c["condition"]) == ("AC", "low"))
-    ladder = tool.steps("AC", 4825)
-    stages = REPO / "studies/sts3d/stages"
-    want = ["stages/AC_low_490.toml"]
-    for n in ladder:     # each step, and its shift stage where it has one, the next from it
-        want += [f"stages/{n}.toml"] + ([f"stages/{n}_vas.toml"]
-                                        if (stages / f"{n}_vas.toml").is_file() else [])
-    assert cond["stages"] == want and "stages/AC_low_r4600_vas.toml" in want
-    assert ladder[-1] == "AC_low_r4140"
+    root, steps = chains.CHAINS["AC_low"]
+    assert "AC_low_r4450" in tool.steps("AC", 4825) and root == "init/AC_low_r4450_best.par"
+    first = tomllib.loads((REPO / "studies/sts3d" / steps[0].run / "scenario.toml").read_text())
+    assert first["controller"]["init"] == "../../../" + root
+    assert first["seat_lowering"]["to"] == 0.414
+    assert cond["final"] == "stages/chains/AC_low.toml"
+    assert cond["stages"] == [f"stages/chains/AC_low_chain{k}.toml"
+                              for k in range(1, len(steps))]
 
 
 def test_a_step_short_of_standing_runs_its_shift_stage_from_the_whole_steps_best(

@@ -12,7 +12,7 @@ from stsbio.study.replay import find_solution, replay
 
 #: the conditions whose solution is committed under studies/sts3d/results/ (add each as it lands)
 SHIPPED = ("TP_normal", "AS_normal", "TP_unloaded", "AS_unloaded", "AP_normal", "AP_unloaded",
-           "TP_low", "AP_low", "AS_low", "AC_normal",
+           "TP_low", "AP_low", "AS_low", "AC_normal", "AC_low",
            "AC_unloaded")
 
 

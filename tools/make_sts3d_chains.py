@@ -20,7 +20,9 @@ mid-run) or stopped by hand, and the roots came from curricula that are not decl
 (curriculum/runs/README.md): TP_normal's and AS_normal's starts from the AC and AS
 curricula, TP_low's from the seat-robust ladder (TP_normal's solution lowered to 0.414 m step by
 step, sessions 10-11); AP_low's root is TP_low's solution, AS_low's a step of AP_low's chain, AC_normal's
-TP_unloaded's solution (with the AC curriculum's arms).
+TP_unloaded's solution (with the AC curriculum's arms), AC_low's AC_normal's lowered down
+AC's seat ladder to 0.445 m.  AC_low's feet5 and feet6 started from the search mean of the
+run before (tools/mean_par.py) where a rerun starts from that run's best.
 """
 from __future__ import annotations
 
@@ -117,6 +119,18 @@ CHAINS = {
              "init/AS_low_from_AP_stand_best.par"),
         Step("curriculum/runs/AS_low_from_AP_lift_run1", 60, "init/AS_low_from_AP_lift_best.par"),
         Step("results/AS_low", 30, "results/AS_low/best.par"))),   # upright
+    # AC_normal's solution down AC's seat ladder to 0.445 m (its root), then the seat lowered
+    # under one search to 0.4368 m, the feet drawn back under the seat (feet, feet3, feet4:
+    # down to the study's 0.414 m), restarts there from the search's mean (feet5, feet6)
+    # until one candidate finished, and the final stage from it, the trunk targets shifted
+    "AC_low": ("init/AC_low_r4450_best.par", (
+        Step("curriculum/runs/AC_low_lower_run4", 596, "init/AC_low_lower_run4_best.par"),
+        Step("curriculum/runs/AC_low_feet_run1", 585, "init/AC_low_feet_run1_gen565_best.par"),
+        Step("curriculum/runs/AC_low_feet3_run1", 349, "init/AC_low_feet3_run1_best.par"),
+        Step("curriculum/runs/AC_low_feet4_run1", 213, "init/AC_low_feet4_run1_mean.par"),
+        Step("curriculum/runs/AC_low_feet5_run1", 188, "init/AC_low_feet5_run1_mean.par"),
+        Step("curriculum/runs/AC_low_feet6_run1", 295, "init/AC_low_feet6_run1_best.par"),
+        Step("results/AC_low", 60, "results/AC_low/best.par"))),
 }
 
 
