@@ -787,7 +787,8 @@ def feet_back_lowerings(lowering, strategy: str) -> list:
 #: stage searches on from there with a sigma near the one feet6 ended with (0.0037),
 #: trunk_upright charged 20x and the finish itself charged (0.88 m from 1.5 s, 0.1 per
 #: mm short).
-FEET_BACK_FINAL_SHIFT = {r"^P3\.thorax_extension\.P0$": 0.1, r"^P3\.lumbar_extension\.P0$": -0.1}
+FEET_BACK_FINAL_SHIFT = {r"^P3\.thorax_extension\.P0$": 0.1,
+                         r"^P3\.lumbar_extension\.P0$": -0.1}
 FEET_BACK_FINAL_WEIGHTS = {"trunk_upright": 2.0}
 FINISH = {"type": "PelvisHeight", "name": "finish", "min_height": 0.88, "start_time": 1.5,
           "aggregate": "max", "weight": 100000.0}

@@ -4,10 +4,10 @@
 
 Writes START.par (every parameter the run read, searched or not) with the searched
 parameters' value and mean replaced by the CMA-ES distribution's mean in RUN_FOLDER's
-latest checkpoint (``checkpoint.pkl``); the std column is START's.  A run that searches on
-one seat until a candidate finishes there (``[seat_lowering]``) keeps as its best the
-lowest fitness over every seat it stood on, so once it sits on its target with its sigma
-collapsed, the mean is what its population stands around.  The optimizer that reads
+latest checkpoint (``checkpoint.pkl``); the std column is START's.  A run that lowers the
+seat until a candidate finishes on its target (``[seat_lowering]``) keeps as its best the
+lowest fitness it saw, on whichever seat (usually a higher one), so once it sits on its
+target with its sigma collapsed, the mean is what its population stands around.  The optimizer that reads
 OUT.par reflects it into the parameters' bounds, as it does any start.
 
 The 3-D study's starts made this way:
@@ -58,7 +58,7 @@ def main(argv=None) -> None:
     ap.add_argument("out", type=Path)
     a = ap.parse_args(argv)
     mean_par(a.run, ParameterSet.read_par(a.start)).write_par(a.out)
-    print(a.out)
+    print(f"{a.out}: the search mean after {run_mean(a.run)[2]} generations")
 
 
 if __name__ == "__main__":
