@@ -26,6 +26,7 @@ from pathlib import Path
 from stsbio.poses import seated_pose
 from stsbio.scenario import load_scenario
 from stsbio.scenario.spec import DEFAULTS as SCENARIO_DEFAULTS
+from stsbio.study.acceptance import STAND_FROM, STAND_HEIGHT
 
 HERE = Path(__file__).resolve().parents[1] / "studies" / "sts3d"
 STRATEGIES = ("AC", "AS", "AP", "TP")
@@ -713,7 +714,7 @@ def robust_ladder(low, strategy: str) -> list:
 #: a chance), and finishes there with the study's 0.88 m.
 SEAT_LOWERING = {"AC": (0.445, "../init/AC_low_r4450_best.par")}
 SEAT_LOWERING_SETTINGS = {"to": 0.414, "step": 0.0005, "quorum": 0.05, "patience": 6,
-                          "stand_height": 0.80, "finish_height": 0.88}
+                          "stand_height": 0.80, "finish_height": STAND_HEIGHT}
 
 
 def seat_lowering(ladder_last, strategy: str):
@@ -790,8 +791,8 @@ def feet_back_lowerings(lowering, strategy: str) -> list:
 FEET_BACK_FINAL_SHIFT = {r"^P3\.thorax_extension\.P0$": 0.1,
                          r"^P3\.lumbar_extension\.P0$": -0.1}
 FEET_BACK_FINAL_WEIGHTS = {"trunk_upright": 2.0}
-FINISH = {"type": "PelvisHeight", "name": "finish", "min_height": 0.88, "start_time": 1.5,
-          "aggregate": "max", "weight": 100000.0}
+FINISH = {"type": "PelvisHeight", "name": "finish", "min_height": STAND_HEIGHT,
+          "start_time": STAND_FROM, "aggregate": "max", "weight": 100000.0}
 
 
 def feet_back_final(feet_back):
@@ -890,13 +891,13 @@ def main() -> None:
                     if s in SEAT_LOWERING:
                         lowering = seat_lowering(st, s)
                         write(lowering, HERE / "stages")
-                    if s in FEET_BACK:
-                        feet = feet_back_lowerings(lowering, s)
-                        for sc in feet:
-                            write(sc, HERE / "stages")
-                        final = f"{s}_low_{FEET_BACK_FINAL[s]}"
-                        write(feet_back_final(next(x for x in feet if x.name == final)),
-                              HERE / "stages")
+                        if s in FEET_BACK:      # derived from the lowering stage
+                            feet = feet_back_lowerings(lowering, s)
+                            for stage in feet:
+                                write(stage, HERE / "stages")
+                            final = f"{s}_low_{FEET_BACK_FINAL[s]}"
+                            write(feet_back_final(next(x for x in feet if x.name == final)),
+                                  HERE / "stages")
 
 
 if __name__ == "__main__":

@@ -38,14 +38,15 @@ def run_mean(folder: Path) -> tuple[list[str], np.ndarray, int]:
     return list(ck["meta"]["names"]), mean, int(es.countiter)
 
 
-def mean_par(folder: Path, start: ParameterSet) -> ParameterSet:
-    names, mean, _ = run_mean(folder)
+def with_mean(start: ParameterSet, names: list[str], mean: np.ndarray,
+              where: Path) -> ParameterSet:
+    """``start`` with the searched ``names``' value and mean set to ``mean``."""
     missing = [n for n in names if n not in start]
     if missing:
-        raise SystemExit(f"{folder}: {len(missing)} searched parameters not in the start file, "
+        raise SystemExit(f"{where}: {len(missing)} searched parameters not in the start file, "
                          f"e.g. {missing[:3]}")
     out = start.copy()
-    idx = [out.names.index(n) for n in names]
+    idx = [out.index(n) for n in names]
     out.value[idx] = mean
     out.mean[idx] = mean
     return out
@@ -57,8 +58,9 @@ def main(argv=None) -> None:
     ap.add_argument("start", type=Path)
     ap.add_argument("out", type=Path)
     a = ap.parse_args(argv)
-    mean_par(a.run, ParameterSet.read_par(a.start)).write_par(a.out)
-    print(f"{a.out}: the search mean after {run_mean(a.run)[2]} generations")
+    names, mean, generations = run_mean(a.run)
+    with_mean(ParameterSet.read_par(a.start), names, mean, a.run).write_par(a.out)
+    print(f"{a.out}: the search mean after {generations} generations")
 
 
 if __name__ == "__main__":
