@@ -11,6 +11,7 @@ from typing import Optional
 
 import numpy as np
 
+from .convergence import search_state
 from .horizon import past_window
 
 __all__ = ["Check", "solution_checks", "study_checks", "STAND_HEIGHT", "PUSH_OFF_METRIC"]
@@ -184,6 +185,10 @@ def solution_checks(a, past: bool = True) -> list:
             out.append(Check("does not push off", f"peak push-off (arms on the legs or chair) "
                              f"< {PUSH_OFF_MIN} BW per arm", bool(max(r, l) < PUSH_OFF_MIN),
                              f"right {r:.3f}, left {l:.3f} BW"))
+    search = search_state(rp.solution.folder)
+    if search is not None:
+        out.append(Check("search converged", "not asked: its last CMA-ES run stopped on its "
+                         "min_progress criterion", None, search.describe(), informational=True))
     if past:
         p = past_window(rp)
         out.append(Check("keeps standing past the window", f"not asked: the replay "

@@ -30,6 +30,7 @@ import pandas as pd
 from ..atomic import atomic_write_text
 from .acceptance import solution_checks, study_checks
 from .analysis import KINEMATICS_COLUMNS, analyze
+from .convergence import search_state
 from .replay import find_solution, replay
 from .table3 import THESIS_SOURCE, table3_frame, table3_html, table3_markdown, write_table3
 
@@ -110,6 +111,7 @@ def _page(study, frame, states, checks, across, analyses, figs, wall) -> str:
              "reaction of all forces (muscles included) on the tibia, larger knee. Peaks from "
              "movement onset on. Files: <a href='table3.csv'>table3.csv</a>, "
              "<a href='table3.md'>table3.md</a>.</p>",
+             "<h2>Search convergence</h2>", _search_html(study, analyses),
              "<h2>Acceptance across conditions</h2>", _checks_html(across)]
     if study.differences.strip():
         parts += ["<h2>Where ours differ from the thesis, and why</h2>",
@@ -147,6 +149,20 @@ def _page(study, frame, states, checks, across, analyses, figs, wall) -> str:
             parts += [_img(figs[k], k) for k in keys]
     parts.append("</body></html>")
     return "\n".join(parts)
+
+
+def _search_html(study, analyses) -> str:
+    """Per solution: how its last CMA-ES run stopped (stsbio.study.convergence)."""
+    states = {c.key: search_state(analyses[c.key].replay.solution.folder)
+              for c in study.conditions if c.key in analyses}
+    known = {k: v for k, v in states.items() if v is not None}
+    done = sum(v.converged for v in known.values())
+    rows = "".join(f"<tr><td>{k}</td><td>{html.escape(v.describe()) if v else 'no run record'}"
+                   "</td></tr>" for k, v in states.items())
+    return (f"<p>{done} of {len(known)} solutions' last runs converged on their stop criterion."
+            + (" The others are the best found when their runs were stopped: searching on "
+               "from them may change the numbers above." if done < len(known) else "")
+            + f"</p><table><tr><th>solution</th><th>its last run</th></tr>{rows}</table>")
 
 
 def _differences(frame) -> list:
@@ -231,7 +247,8 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     wall = time.perf_counter() - wall0
     summary = {c.key: {"solution": states[c.key],
                        "metrics": analyses[c.key].metrics if c.key in analyses else None,
-                       "checks": {x.name: x.label for x in checks.get(c.key, [])}}
+                       "checks": {x.name: x.label for x in checks.get(c.key, [])},
+                       "search": _search_json(analyses.get(c.key))}
                for c in study.conditions}
     atomic_write_text(out / "summary.json", json.dumps(
         {"study": study.name, "wall_time_s": wall, "conditions": summary,
@@ -241,6 +258,15 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     say(f"report: {out / 'index.html'} ({wall:.0f} s)")
     return StudyReport(analyses=analyses, states=states, checks=checks, across=across,
                        table3=frame, index=out / "index.html", figures=figs)
+
+
+def _search_json(a) -> Optional[dict]:
+    st = search_state(a.replay.solution.folder) if a is not None else None
+    if st is None:
+        return None
+    out = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+           for k, v in vars(st).items()}
+    return dict(out, converged=st.converged)
 
 
 def _json(v):
