@@ -140,14 +140,15 @@ def test_controller_describe_lists_every_parameter(capsys):
     assert sum(info["by_category"].values()) == 249
 
 
-def _optimize_then_signal(cmd, cwd, out, ready, sig):
+def _optimize_then_signal(cmd, cwd, out, ready, sig, stderr=None):
     """Start `stsbio optimize` (``cmd``), wait until ``ready(status.json)``, send ``sig``;
     returns the exit status.  cwd: not the checkout, so `-m stsbio` is the installed
-    package (with its shim)."""
+    package (with its shim).  ``stderr``: a file to keep the process's stderr in."""
     import os
     import subprocess
     import time
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=cwd)
+    err = open(stderr, "wb") if stderr else subprocess.PIPE
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=err, cwd=cwd)
     try:
         deadline = time.monotonic() + 120
         while True:
@@ -156,7 +157,8 @@ def _optimize_then_signal(cmd, cwd, out, ready, sig):
                     break
             except (FileNotFoundError, json.JSONDecodeError, KeyError):
                 pass
-            assert proc.poll() is None, proc.stderr.read().decode()
+            assert proc.poll() is None, (proc.stderr.read().decode() if proc.stderr
+                                         else Path(stderr).read_text())
             assert time.monotonic() < deadline, "no progress"
             time.sleep(0.01)
         os.kill(proc.pid, sig)
@@ -165,6 +167,8 @@ def _optimize_then_signal(cmd, cwd, out, ready, sig):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+        if stderr:
+            err.close()
 
 
 def test_cli_optimize_resumes_after_kill_minus_9(tmp_path, short_scenario):
@@ -210,6 +214,23 @@ def test_cli_optimize_writes_the_newest_best_when_terminated(tmp_path, short_sce
     newest = ParameterSet.read_par(out / st["best_par"])
     best = ParameterSet.read_par(out / "best.par")
     assert all(best[n] == pytest.approx(newest[n], rel=1e-12, abs=1e-15) for n in newest.names)
+
+
+def test_cli_optimize_says_how_to_resume_when_interrupted(tmp_path, short_scenario):
+    """Ctrl-C (SIGINT) ends `stsbio optimize` with a line on how to resume, not a traceback,
+    and the run's status.json says it was interrupted."""
+    import signal
+    import sys
+    out = tmp_path / "run"
+    cmd = [sys.executable, "-m", "stsbio", "optimize", str(short_scenario), "--out", str(out),
+           "--serial", "--max-generations", "200", "--quiet"]
+    err = tmp_path / "stderr.txt"
+    rc = _optimize_then_signal(cmd, tmp_path, out, lambda st: st["generation"] >= 2,
+                               signal.SIGINT, stderr=err)
+    assert rc == 128 + signal.SIGINT
+    text = err.read_text()
+    assert "--resume" in text and "Traceback" not in text
+    assert json.loads((out / "status.json").read_text())["state"] == "interrupted"
 
 
 def test_cli_optimize_runs_several_seeds_as_a_batch(tmp_path, short_scenario, capsys):

@@ -56,6 +56,11 @@ def run(args) -> int:
         res = optimize_scenario(sc, out, seeds, evaluator=evaluator, workers=args.workers,
                                 resume=args.resume, overwrite=args.overwrite,
                                 max_generations=args.max_generations, progress=not args.quiet)
+    except KeyboardInterrupt:
+        # Ctrl-C: the run's status.json says "interrupted" and its checkpoint stands
+        print(f"\ninterrupted; the checkpoints in {out} stand: rerun the same command with "
+              "--resume to continue", file=sys.stderr)
+        return 128 + signal.SIGINT
     finally:
         signal.signal(signal.SIGTERM, previous)
     results = res.runs if hasattr(res, "runs") else [res]
