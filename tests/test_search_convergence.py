@@ -45,7 +45,8 @@ def test_a_run_stopped_while_improving_is_not_converged(tmp_path):
 def test_a_run_stopped_on_min_progress_says_converged(tmp_path):
     st = search_state(_run_folder(tmp_path, [50.0] * 12, "min_progress", window=10))
     assert st.converged and st.progress == 0.0 and st.progress_window == 12
-    assert st.describe().startswith("last run converged after 12 generations")
+    assert st.describe().startswith("last run converged after 12 generations (best at 0, "
+                                    "none better in the 11 after it)")
     assert "converged: under" not in st.describe()
 
 

@@ -40,8 +40,11 @@ class SearchState:
         how = {CONVERGED: "converged", None: "stopped by hand",
                "max_generations": "stopped at its generation limit"}.get(
             self.stop_reason, f"stopped ({self.stop_reason})")
+        since = self.generations - 1 - self.best_generation
         text = (f"last run {how} after {self.generations} generations (best at "
-                f"{self.best_generation}); sigma {self.sigma_start:.3g} -> {self.sigma_end:.3g}")
+                f"{self.best_generation}" + (f", none better in the {since} after it"
+                                             if since > 0 else "")
+                + f"); sigma {self.sigma_start:.3g} -> {self.sigma_end:.3g}")
         if math.isfinite(self.progress):
             text += (f"; the trend of its generations' best over the last "
                      f"{self.progress_window}: {-100 * self.progress:+.1f} %")
