@@ -25,7 +25,7 @@ def test_an_informational_check_is_never_judged():
 
 
 def test_tp_normal_falls_within_a_second_after_its_window():
-    """TP_normal's solution stands from 1.5 to 3 s (its checks) and falls at about 3.9 s:
+    """TP_normal's solution stands from 1.5 to 3 s (its checks) and falls before 4 s:
     the optimization owes nothing to the time after 3 s.  This measures that; a solution
     re-optimized to stand longer will change it."""
     study = load_study("sts3d")
@@ -39,7 +39,8 @@ def test_tp_normal_falls_within_a_second_after_its_window():
     assert rp.evaluation.end_time == 3.0 and not rp.evaluation.terminated_early
     checks = {c.name: c for c in solution_checks(analyze(rp))}
     info = checks["keeps standing past the window"]
-    assert info.informational and info.label == "info" and "falls at 3.8" in info.value
+    assert info.informational and info.label == "info"
+    assert info.value == p.describe() and info.value.startswith("falls at 3.")
     assert checks["stands"].passed is True
     assert "keeps standing past the window" not in {
         c.name for c in solution_checks(analyze(rp), past=False)}

@@ -18,11 +18,14 @@ before it found (``committed``), starts exactly where that run started.
 Not bit-identical reruns: some runs were resumed with a changed scenario (a measure added
 mid-run) or stopped by hand, and the roots came from curricula that are not declared here
 (curriculum/runs/README.md): TP_normal's and AS_normal's starts from the AC and AS
-curricula, TP_low's from the seat-robust ladder (TP_normal's solution lowered to 0.414 m step by
-step, sessions 10-11); AP_low's root is TP_low's solution, AS_low's a step of AP_low's chain, AC_normal's
-TP_unloaded's solution (with the AC curriculum's arms), AC_low's AC_normal's lowered down
-AC's seat ladder to 0.445 m.  AC_low's feet5 and feet6 started from the search mean of the
-run before (tools/mean_par.py) where a rerun starts from that run's best.
+curricula, TP_low's from the seat-robust ladder (TP_normal's solution lowered to 0.414 m
+step by step, sessions 10-11); AP_low's root is TP_low's solution, AS_low's a step of
+AP_low's chain, AC_normal's TP_unloaded's solution (with the AC curriculum's arms),
+AC_low's AC_normal's lowered down AC's seat ladder to 0.445 m.  AP_normal's and
+TP_unloaded's roots are TP_normal's first run's best (init/TP_normal_run1_best.par): they
+started from it before TP_normal was searched on (session 25), so a rerun starts them
+there, not from the rerun TP_normal.  AC_low's feet5 and feet6 started from the search
+mean of the run before (tools/mean_par.py) where a rerun starts from that run's best.
 """
 from __future__ import annotations
 
@@ -52,14 +55,15 @@ class Step:
 #: solution -> (root start, the steps in order; the last is the solution's own run)
 CHAINS = {
     "TP_normal": ("init/AS_normal_stage2_best.par", (
-        Step("results/TP_normal", 100, "results/TP_normal/best.par"),)),
+        Step("curriculum/runs/TP_normal_run1", 100, "init/TP_normal_run1_best.par"),
+        Step("results/TP_normal", 96, "results/TP_normal/best.par"))),   # searched on
     "AS_normal": ("init/AS_normal_stage6_best.par", (
         Step("results/AS_normal", 76, "results/AS_normal/best.par", {"arm_std": 0.1}, True),)),
-    "AP_normal": ("results/TP_normal/best.par", (
+    "AP_normal": ("init/TP_normal_run1_best.par", (
         Step("curriculum/runs/AP_normal_quiet_run1", 65, "init/AP_normal_quiet_run1_best.par",
              {"quiet_arms": True, "arm_std": 0.1}, True),
         Step("results/AP_normal", 63, "results/AP_normal/best.par"))),
-    "TP_unloaded": ("results/TP_normal/best.par", (
+    "TP_unloaded": ("init/TP_normal_run1_best.par", (
         Step("curriculum/runs/TP_unloaded_run1", 75, "init/TP_unloaded_run1_best.par"),
         Step("curriculum/runs/TP_unloaded_run3", 70, "init/TP_unloaded_run3_best.par",
              {"scale": _vas(0.5)}),
