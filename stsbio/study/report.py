@@ -31,6 +31,7 @@ from ..atomic import atomic_write_text
 from .acceptance import solution_checks, study_checks
 from .analysis import KINEMATICS_COLUMNS, analyze
 from .convergence import search_state
+from .fitness_terms import fitness_terms
 from .replay import find_solution, replay
 from .table3 import THESIS_SOURCE, table3_frame, table3_html, table3_markdown, write_table3
 
@@ -111,7 +112,7 @@ def _page(study, frame, states, checks, across, analyses, figs, wall) -> str:
              "reaction of all forces (muscles included) on the tibia, larger knee. Peaks from "
              "movement onset on. Files: <a href='table3.csv'>table3.csv</a>, "
              "<a href='table3.md'>table3.md</a>.</p>",
-             "<h2>Search convergence</h2>", _search_html(study, analyses),
+             "<h2>Search: convergence and fitness terms</h2>", _search_html(study, analyses),
              "<h2>Acceptance across conditions</h2>", _checks_html(across)]
     if study.differences.strip():
         parts += ["<h2>Where ours differ from the thesis, and why</h2>",
@@ -152,17 +153,26 @@ def _page(study, frame, states, checks, across, analyses, figs, wall) -> str:
 
 
 def _search_html(study, analyses) -> str:
-    """Per solution: how its last CMA-ES run stopped (stsbio.study.convergence)."""
-    states = {c.key: search_state(analyses[c.key].replay.solution.folder)
-              for c in study.conditions if c.key in analyses}
-    known = {k: v for k, v in states.items() if v is not None}
-    done = sum(v.converged for v in known.values())
-    rows = "".join(f"<tr><td>{k}</td><td>{html.escape(v.describe()) if v else 'no run record'}"
-                   "</td></tr>" for k, v in states.items())
-    return (f"<p>{done} of {len(known)} solutions' last runs converged on their stop criterion."
+    """Per solution: how its last CMA-ES run stopped (stsbio.study.convergence) and what its
+    fitness is made of (stsbio.study.fitness_terms)."""
+    rows, done, known = [], 0, 0
+    for c in study.conditions:
+        if c.key not in analyses:
+            continue
+        st = search_state(analyses[c.key].replay.solution.folder)
+        known += st is not None
+        done += bool(st and st.converged)
+        run = html.escape(st.describe()) if st else "no run record"
+        terms = html.escape(fitness_terms(analyses[c.key].replay).describe())
+        rows.append(f"<tr><td>{c.key}</td><td>{run}</td><td>{terms}</td></tr>")
+    return (f"<p>{done} of {known} solutions' last runs converged on their stop criterion."
             + (" The others are the best found when their runs were stopped: searching on "
-               "from them may change the numbers above." if done < len(known) else "")
-            + f"</p><table><tr><th>solution</th><th>its last run</th></tr>{rows}</table>")
+               "from them may change the numbers above." if done < known else "")
+            + " Effort: the share of the fitness its effort measures (Wang2012, cubed"
+            " activation, motor torque) make; the rest are the task's penalties. Where they"
+            " dominate, the search was spent on them, not on the energy Table 3 reports."
+            "</p><table><tr><th>solution</th><th>its last run"
+            f"</th><th>its fitness</th></tr>{''.join(rows)}</table>")
 
 
 def _differences(frame) -> list:
@@ -248,7 +258,8 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     summary = {c.key: {"solution": states[c.key],
                        "metrics": analyses[c.key].metrics if c.key in analyses else None,
                        "checks": {x.name: x.label for x in checks.get(c.key, [])},
-                       "search": _search_json(analyses.get(c.key))}
+                       "search": _search_json(analyses.get(c.key)),
+                       "fitness_terms": _terms_json(analyses.get(c.key))}
                for c in study.conditions}
     atomic_write_text(out / "summary.json", json.dumps(
         {"study": study.name, "wall_time_s": wall, "conditions": summary,
@@ -267,6 +278,14 @@ def _search_json(a) -> Optional[dict]:
     out = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
            for k, v in vars(st).items()}
     return dict(out, converged=st.converged)
+
+
+def _terms_json(a) -> Optional[dict]:
+    if a is None:
+        return None
+    t = fitness_terms(a.replay)
+    return dict(fitness=t.fitness, effort=t.effort, effort_share=t.effort_share,
+                largest=dict(t.largest[:5]))
 
 
 def _json(v):
