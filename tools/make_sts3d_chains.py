@@ -21,10 +21,11 @@ mid-run) or stopped by hand, and the roots came from curricula that are not decl
 curricula, TP_low's from the seat-robust ladder (TP_normal's solution lowered to 0.414 m
 step by step, sessions 10-11); AP_low's root is TP_low's solution, AS_low's a step of
 AP_low's chain, AC_normal's TP_unloaded's solution (with the AC curriculum's arms),
-AC_low's AC_normal's lowered down AC's seat ladder to 0.445 m.  AP_normal's and
-TP_unloaded's roots are TP_normal's first run's best (init/TP_normal_run1_best.par): they
-started from it before TP_normal was searched on (session 25), so a rerun starts them
-there, not from the rerun TP_normal.  AC_low's feet5 and feet6 started from the search
+AC_low's AC_normal's lowered down AC's seat ladder to 0.445 m.  TP_normal, AS_normal and
+AP_normal were searched on in session 25: AP_normal's and TP_unloaded's roots are
+TP_normal's first run's best (init/TP_normal_run1_best.par), AS_unloaded's AS_normal's and
+AP_unloaded's AP_normal's (init/<S>_normal_run1_best.par), the starts they had, so a rerun
+starts them there, not from the rerun normal-seat solution.  AC_low's feet5 and feet6 started from the search
 mean of the run before (tools/mean_par.py) where a rerun starts from that run's best.
 """
 from __future__ import annotations
@@ -58,7 +59,12 @@ CHAINS = {
         Step("curriculum/runs/TP_normal_run1", 100, "init/TP_normal_run1_best.par"),
         Step("results/TP_normal", 96, "results/TP_normal/best.par"))),   # searched on
     "AS_normal": ("init/AS_normal_stage6_best.par", (
-        Step("results/AS_normal", 76, "results/AS_normal/best.par", {"arm_std": 0.1}, True),)),
+        Step("curriculum/runs/AS_normal_run1", 76, "init/AS_normal_run1_best.par",
+             {"arm_std": 0.1}, True),
+        # searched on (session 25); run 3 started from run 2's generation-199 best, the
+        # best of its trail on today's AS_normal.toml (run 2's own best fell short of 0.88 m)
+        Step("curriculum/runs/AS_normal_run2", 254, "init/AS_normal_run2_gen199_best.par"),
+        Step("results/AS_normal", 111, "results/AS_normal/best.par"))),
     "AP_normal": ("init/TP_normal_run1_best.par", (
         Step("curriculum/runs/AP_normal_quiet_run1", 65, "init/AP_normal_quiet_run1_best.par",
              {"quiet_arms": True, "arm_std": 0.1}, True),
@@ -68,7 +74,7 @@ CHAINS = {
         Step("curriculum/runs/TP_unloaded_run3", 70, "init/TP_unloaded_run3_best.par",
              {"scale": _vas(0.5)}),
         Step("results/TP_unloaded", 76, "results/TP_unloaded/best.par"))),
-    "AS_unloaded": ("results/AS_normal/best.par", (
+    "AS_unloaded": ("init/AS_normal_run1_best.par", (
         Step("curriculum/runs/AS_unloaded_run1", 198, "init/AS_unloaded_run1_best.par"),
         Step("curriculum/runs/AS_unloaded_run2", 44, "init/AS_unloaded_run2_best.par",
              {"scale": _vas(0.5)}),
