@@ -45,7 +45,7 @@ def test_declared_quiet_arms_and_arm_std_are_the_tools_start_file():
     _, written = _template("AP_normal_arms", controller={
         "init": str(STUDY / "init" / "AP_normal_quiet_arms.par")})
     _, declared = _template("AP_normal_arms", controller={
-        "init": str(STUDY / "results" / "TP_normal" / "best.par"), "use_init_std": False},
+        "init": str(STUDY / "init" / "TP_normal_run1_best.par"), "use_init_std": False},
         search={"quiet_arms": True, "arm_std": 0.1})
     np.testing.assert_allclose(declared.value, written.value, rtol=0, atol=1e-12)
     np.testing.assert_allclose(declared.std, written.std, rtol=1e-12, atol=0)
