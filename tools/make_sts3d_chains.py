@@ -68,7 +68,8 @@ CHAINS = {
     "AP_normal": ("init/TP_normal_run1_best.par", (
         Step("curriculum/runs/AP_normal_quiet_run1", 65, "init/AP_normal_quiet_run1_best.par",
              {"quiet_arms": True, "arm_std": 0.1}, True),
-        Step("results/AP_normal", 63, "results/AP_normal/best.par"))),
+        Step("curriculum/runs/AP_normal_run1", 63, "init/AP_normal_run1_best.par"),
+        Step("results/AP_normal", 299, "results/AP_normal/best.par"))),   # searched on
     "TP_unloaded": ("init/TP_normal_run1_best.par", (
         Step("curriculum/runs/TP_unloaded_run1", 75, "init/TP_unloaded_run1_best.par"),
         Step("curriculum/runs/TP_unloaded_run3", 70, "init/TP_unloaded_run3_best.par",
@@ -79,7 +80,7 @@ CHAINS = {
         Step("curriculum/runs/AS_unloaded_run2", 44, "init/AS_unloaded_run2_best.par",
              {"scale": _vas(0.5)}),
         Step("results/AS_unloaded", 41, "results/AS_unloaded/best.par"))),
-    "AP_unloaded": ("results/AP_normal/best.par", (
+    "AP_unloaded": ("init/AP_normal_run1_best.par", (
         Step("curriculum/runs/AP_unloaded_run1", 28, "init/AP_unloaded_run1_best.par"),
         Step("curriculum/runs/AP_unloaded_run2", 113, "init/AP_unloaded_run2_best.par",
              {"scale": _vas(0.65)}),
