@@ -21,7 +21,7 @@ def test_a_replayed_run_that_fails_a_check_is_not_judged():
     got = {c.name: c for c in study_checks(analyses, ("AS", "TP"), failed)}
     assert got["TP: unloading lowers the knee load"].passed is True
     assert got["TP: low seat costs more"].passed is True
-    assert "+21 %" in got["TP: low seat costs more"].value
+    assert "+21.4 %" in got["TP: low seat costs more"].value
     as_knee = got["AS: unloading lowers the knee load"]
     assert as_knee.passed is None and "AS_unloaded fails stands upright" in as_knee.value
     assert got["AS: low seat costs more"].passed is None

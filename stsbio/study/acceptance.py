@@ -217,13 +217,13 @@ def study_checks(analyses: dict, strategies, failed: Optional[dict] = None) -> l
         out.append(Check(f"{s}: low seat costs more", "metabolic energy low > normal",
                          None if n is None or lo is None else bool(lo > n),
                          missing(s, "normal", "low") if n is None or lo is None
-                         else f"{n:.0f} -> {lo:.0f} J ({100 * (lo - n) / n:+.0f} %)"))
+                         else f"{n:.0f} -> {lo:.0f} J ({100 * (lo - n) / n:+.1f} %)"))
         n, u = metric(s, "normal", "peak_knee_load_bw"), metric(s, "unloaded", "peak_knee_load_bw")
         out.append(Check(f"{s}: unloading lowers the knee load",
                          f"peak knee load unloaded <= {1 - KNEE_UNLOAD:.0%} of normal",
                          None if n is None or u is None else bool(u <= (1 - KNEE_UNLOAD) * n),
                          missing(s, "normal", "unloaded") if n is None or u is None
-                         else f"{n:.2f} -> {u:.2f} BW ({100 * (u - n) / n:+.0f} %)"))
+                         else f"{n:.2f} -> {u:.2f} BW ({100 * (u - n) / n:+.1f} %)"))
     loads = {s: metric(s, "normal", "peak_knee_load_bw") for s in strategies}
     if "AP" in strategies:
         have = all(v is not None for v in loads.values()) and len(loads) == 4
