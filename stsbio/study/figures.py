@@ -89,8 +89,9 @@ def _events(ax, a) -> None:
                            (so, "SO", "-.", "left" if st_first else "right")):
         if math.isfinite(x) and 0 <= x <= 100:
             ax.axvline(x, color="0.25", linewidth=0.9, linestyle=ls)
-            ax.text(x, 1.0, lab, transform=ax.get_xaxis_transform(), ha=ha,
-                    va="bottom", fontsize=7)
+            # a space on the line's side keeps coinciding lines' labels apart ("SO  ST")
+            ax.text(x, 1.0, f"{lab} " if ha == "right" else f" {lab}",
+                    transform=ax.get_xaxis_transform(), ha=ha, va="bottom", fontsize=7)
 
 
 def _style(cond: str, solution: bool) -> tuple[str, dict]:
