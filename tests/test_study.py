@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 from pathlib import Path
 
@@ -133,6 +134,16 @@ def test_figures_and_outputs_written(planar_report):
     assert set(acc["result"]) <= {"pass", "FAIL", "n/a", "info"}
     past = acc.loc[acc["check"] == "keeps standing past the window", "result"]
     assert len(past) and (past == "info").all()
+    # how its run stopped and what its fitness is made of: beside the checks, in the page
+    # and in summary.json
+    search = acc.loc[acc["check"] == "search converged", "result"]
+    assert len(search) and (search == "info").all()
+    page = (out / "index.html").read_text()
+    assert "<h2>Search: convergence and fitness terms</h2>" in page and "of which effort" in page
+    summary = json.loads((out / "summary.json").read_text())["conditions"][key]
+    assert summary["search"]["generations"] >= 1 and summary["search"]["converged"] in (True, False)
+    terms = summary["fitness_terms"]
+    assert 0 < terms["effort"] <= terms["fitness"] and 0 < terms["effort_share"] <= 1
 
 
 def test_sts3d_missing_solutions_are_listed(tmp_path):

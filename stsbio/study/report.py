@@ -275,17 +275,21 @@ def _search_json(a) -> Optional[dict]:
     st = search_state(a.replay.solution.folder) if a is not None else None
     if st is None:
         return None
-    out = {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
-           for k, v in vars(st).items()}
-    return dict(out, converged=st.converged)
+    return _finite(dict(vars(st), converged=st.converged))
 
 
 def _terms_json(a) -> Optional[dict]:
     if a is None:
         return None
     t = fitness_terms(a.replay)
-    return dict(fitness=t.fitness, effort=t.effort, effort_share=t.effort_share,
-                largest=dict(t.largest[:5]))
+    return _finite(dict(fitness=t.fitness, effort=t.effort, effort_share=t.effort_share,
+                        largest=dict(t.largest[:5])))
+
+
+def _finite(d: dict) -> dict:
+    """NaN and infinities as null: summary.json stays strict JSON."""
+    return {k: None if isinstance(v, float) and not math.isfinite(v) else v
+            for k, v in d.items()}
 
 
 def _json(v):
