@@ -25,8 +25,9 @@ AC_low's AC_normal's lowered down AC's seat ladder to 0.445 m.  TP_normal, AS_no
 AP_normal were searched on in session 25: AP_normal's and TP_unloaded's roots are
 TP_normal's first run's best (init/TP_normal_run1_best.par), AS_unloaded's AS_normal's and
 AP_unloaded's AP_normal's (init/<S>_normal_run1_best.par), the starts they had, so a rerun
-starts them there, not from the rerun normal-seat solution.  AC_low's feet5 and feet6 started from the search
-mean of the run before (tools/mean_par.py) where a rerun starts from that run's best.
+starts them there, not from the rerun normal-seat solution.  AC_low's feet5 and feet6
+started from the search mean of the run before (tools/mean_par.py) where a rerun starts
+from that run's best.
 """
 from __future__ import annotations
 

@@ -40,7 +40,8 @@ class FitnessTerms:
 def fitness_terms(rp) -> FitnessTerms:
     """The terms of a :class:`~stsbio.study.replay.Replay`'s fitness (a scenario scored on
     several seats keys its scores ``"<height>:<measure>"``; they are summed per measure)."""
-    effort_names = {m.name for m in rp.setup.measures if isinstance(m, _effort_classes())}
+    effort_types = _effort_classes()
+    effort_names = {m.name for m in rp.setup.measures if isinstance(m, effort_types)}
     per = {}
     for key, score in rp.evaluation.scores.items():
         name = key.rsplit(":", 1)[-1]

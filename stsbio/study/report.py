@@ -97,7 +97,8 @@ small.thesis{color:#555}img{max-width:100%;border:1px solid #ddd;margin:4px 0}
 pre{white-space:pre-wrap;background:#f6f6f6;padding:.6em}"""
 
 
-def _page(study, frame, states, checks, across, analyses, figs, wall) -> str:
+def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
+          terms) -> str:
     parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(study.title)}"
              f"</title><style>{_CSS}</style></head><body>",
              f"<h1>{html.escape(study.title)}</h1>",
@@ -112,7 +113,8 @@ def _page(study, frame, states, checks, across, analyses, figs, wall) -> str:
              "reaction of all forces (muscles included) on the tibia, larger knee. Peaks from "
              "movement onset on. Files: <a href='table3.csv'>table3.csv</a>, "
              "<a href='table3.md'>table3.md</a>.</p>",
-             "<h2>Search: convergence and fitness terms</h2>", _search_html(study, analyses),
+             "<h2>Search: convergence and fitness terms</h2>",
+             _search_html(study, searches, terms),
              "<h2>Acceptance across conditions</h2>", _checks_html(across)]
     if study.differences.strip():
         parts += ["<h2>Where ours differ from the thesis, and why</h2>",
@@ -152,19 +154,19 @@ def _page(study, frame, states, checks, across, analyses, figs, wall) -> str:
     return "\n".join(parts)
 
 
-def _search_html(study, analyses) -> str:
+def _search_html(study, searches: dict, terms: dict) -> str:
     """Per solution: how its last CMA-ES run stopped (stsbio.study.convergence) and what its
     fitness is made of (stsbio.study.fitness_terms)."""
     rows, done, known = [], 0, 0
     for c in study.conditions:
-        if c.key not in analyses:
+        if c.key not in terms:
             continue
-        st = search_state(analyses[c.key].replay.solution.folder)
+        st = searches[c.key]
         known += st is not None
         done += bool(st and st.converged)
         run = html.escape(st.describe()) if st else "no run record"
-        terms = html.escape(fitness_terms(analyses[c.key].replay).describe())
-        rows.append(f"<tr><td>{c.key}</td><td>{run}</td><td>{terms}</td></tr>")
+        rows.append(f"<tr><td>{c.key}</td><td>{run}</td>"
+                    f"<td>{html.escape(terms[c.key].describe())}</td></tr>")
     return (f"<p>{done} of {known} solutions' last runs converged on their stop criterion."
             + (" The others are the best found when their runs were stopped: searching on "
                "from them may change the numbers above." if done < known else "")
@@ -254,34 +256,34 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
              if not states[c.key].startswith(REPLAYED)]
     atomic_write_text(out / "acceptance.csv", pd.DataFrame(
         rows, columns=["scope", "check", "requirement", "result", "measured"]).to_csv(index=False))
+    # read once per solution: the Search table and summary.json show both
+    searches = {k: search_state(a.replay.solution.folder) for k, a in analyses.items()}
+    terms = {k: fitness_terms(a.replay) for k, a in analyses.items()}
     wall = time.perf_counter() - wall0
     summary = {c.key: {"solution": states[c.key],
                        "metrics": analyses[c.key].metrics if c.key in analyses else None,
                        "checks": {x.name: x.label for x in checks.get(c.key, [])},
-                       "search": _search_json(analyses.get(c.key)),
-                       "fitness_terms": _terms_json(analyses.get(c.key))}
+                       "search": _search_json(searches.get(c.key)),
+                       "fitness_terms": _terms_json(terms.get(c.key))}
                for c in study.conditions}
     atomic_write_text(out / "summary.json", json.dumps(
         {"study": study.name, "wall_time_s": wall, "conditions": summary,
          "across": {x.name: x.label for x in across}}, indent=2, default=_json) + "\n")
     atomic_write_text(out / "index.html",
-                      _page(study, frame, states, checks, across, analyses, figs, wall))
+                      _page(study, frame, states, checks, across, analyses, figs, wall, searches,
+                            terms))
     say(f"report: {out / 'index.html'} ({wall:.0f} s)")
     return StudyReport(analyses=analyses, states=states, checks=checks, across=across,
                        table3=frame, index=out / "index.html", figures=figs)
 
 
-def _search_json(a) -> Optional[dict]:
-    st = search_state(a.replay.solution.folder) if a is not None else None
-    if st is None:
-        return None
-    return _finite(dict(vars(st), converged=st.converged))
+def _search_json(st) -> Optional[dict]:
+    return None if st is None else _finite(dict(vars(st), converged=st.converged))
 
 
-def _terms_json(a) -> Optional[dict]:
-    if a is None:
+def _terms_json(t) -> Optional[dict]:
+    if t is None:
         return None
-    t = fitness_terms(a.replay)
     return _finite(dict(fitness=t.fitness, effort=t.effort, effort_share=t.effort_share,
                         largest=dict(t.largest[:5])))
 
