@@ -79,6 +79,9 @@ class Measure:
     kind: ClassVar[str] = "Measure"
     #: True when the measure needs joint reaction loads sampled during the simulation
     needs_joint_loads: ClassVar[bool] = False
+    #: True for the effort measures (thesis 3.4: cubed activation, motor torque, metabolic
+    #: energy), the only terms left in a final run ([final] hold, stsbio.scenario.final_run)
+    effort: ClassVar[bool] = False
 
     def __post_init__(self):
         if not self.name:

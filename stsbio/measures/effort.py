@@ -15,6 +15,7 @@ class CubedMuscleActivation(Measure):
     """Time-average over the window of the mean over muscles of activation³."""
 
     kind = "CubedMuscleActivation"
+    effort = True
 
     def value(self, rec) -> float:
         w = self._window(rec)
@@ -30,6 +31,7 @@ class MotorTorque(Measure):
     order: float = 2.0
 
     kind = "MotorTorque"
+    effort = True
 
     def value(self, rec) -> float:
         w = self._window(rec)

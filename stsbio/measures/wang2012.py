@@ -62,6 +62,7 @@ class Wang2012(Measure):
     per_kg: bool = False
 
     kind = "Wang2012"
+    effort = True
 
     def breakdown(self, rec) -> dict[str, float]:
         """Energy (J) of each term and the total, over the window."""

@@ -23,6 +23,12 @@ after a rise timed to within 10 ms is not one CMA-ES can move: AC_low_r4600); th
 are keyed ``"<height>@<parameter><offset>:<measure>"`` (``"nominal@..."`` without
 seats) and count in the mean like the seats.
 
+A scenario with ``[final] hold = true`` is a final run (thesis 3.4,
+:mod:`stsbio.scenario.final_run`): its fitness is the effort measures' scores plus each
+other measure's excess over its score at the start (and ``hold_margin``), ``hold_factor``
+times; ``scores`` are
+then those contributions and ``raw_scores`` the measures' own.
+
 Termination (thesis 3.4): the run stops when the mass centre is below
 ``[simulation] fall_height`` after ``fall_after`` s (checked every 10 ms).  A run that
 stops early, falls or fails numerically is still scored: its measures read what was
@@ -55,6 +61,8 @@ class Evaluation:
     trajectory: object = field(repr=False, default=None)
     record: object = field(repr=False, default=None)
     wall_time: float = 0.0
+    #: a final run's ([final] hold) measures' own scores; ``scores`` are what they count
+    raw_scores: Optional[dict] = None
 
     def to_json(self) -> dict:
         return {"fitness": self.fitness, "status": self.status, "message": self.message,
@@ -70,6 +78,7 @@ class SimulationObjective:
     def __init__(self, scenario: Scenario):
         self.scenario = scenario
         self._setup = None
+        self._start_scores = None  # a final run's: the start's scores, once
         heights = scenario["chair"].get("seat_heights")
         offsets = scenario["robust"]["offsets"]
         #: one objective per seat of ``[chair] seat_heights`` (None: a single seat)
@@ -145,6 +154,23 @@ class SimulationObjective:
 
     def evaluate(self, x=None, keep_trajectory: bool = True) -> Evaluation:
         """Simulate parameters ``x`` (see :meth:`full_values`) and score them."""
+        ev = self._evaluate(x, keep_trajectory)
+        final = self.scenario["final"]
+        if not final["hold"]:
+            return ev
+        from .final_run import held_scores
+        if self._start_scores is None:
+            self._start_scores = self._evaluate(None, False).scores
+        effort = {m.name for m in self.setup.measures if m.effort}
+        ev.raw_scores = ev.scores
+        ev.scores = held_scores(ev.scores, self._start_scores, effort, final["hold_factor"],
+                                final["hold_margin"])
+        ev.fitness = float(sum(ev.scores.values()))
+        if not math.isfinite(ev.fitness):
+            ev.fitness = math.inf
+        return ev
+
+    def _evaluate(self, x, keep_trajectory: bool) -> Evaluation:
         if self.variants:
             return self._evaluate_variants(x, keep_trajectory)
         import time
@@ -203,7 +229,7 @@ class SimulationObjective:
 
     def _evaluate_variants(self, x, keep_trajectory: bool) -> Evaluation:
         self.setup  # noqa: B018  (checks the offsets' parameters)
-        evs = [o.evaluate(x if shift is None else self._shifted(x, shift),
+        evs = [o._evaluate(x if shift is None else self._shifted(x, shift),
                           keep_trajectory=keep_trajectory and i == 0)
                for i, (_, o, shift) in enumerate(self.variants)]
         n = len(evs)

@@ -40,6 +40,10 @@ A scenario is a TOML file (or the same structure as a dict, for scripted batches
     [robust]                         # optional: score each candidate again (on every seat)
     offsets = { "P1.duration" = [-0.01] }   # with one parameter shifted by each offset;
                                      # fitness the mean of every run
+    [final]                          # optional: a final run (thesis 3.4): effort alone,
+    hold = true                      # every other measure held at the start's score
+    hold_factor = 10.0               # (stsbio.scenario.final_run): above it by more
+    hold_margin = 0.5                # than the margin counts 10 times
     [[measures]]
     type = "PelvisHeight"
     weight = 10
@@ -84,6 +88,8 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
     "search": {"states": [], "arm_states": [], "parameters": [], "std": {}, "arm_std": None,
                "scale": {}, "shift": {}, "quiet_arms": False, "arms_from": None, "hold_arms": False},
     "robust": {"offsets": {}},
+    # stsbio.scenario.final_run: effort alone, every other measure held at the start's score
+    "final": {"hold": False, "hold_factor": 10.0, "hold_margin": 0.5},
     # stsbio.scenario.seat_lowering: the seat lowered from [chair] seat_height to ``to``
     "seat_lowering": {"to": None, "step": 0.0005, "quorum": 0.25, "patience": 6,
                       "stand_height": 0.85, "finish_height": None},
@@ -92,7 +98,7 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
                   "evaluator": "process", "workers": None},
 }
 #: sections a file leaves out when they hold only the defaults
-OPTIONAL_SECTIONS = ("search", "robust", "seat_lowering")
+OPTIONAL_SECTIONS = ("search", "robust", "seat_lowering", "final")
 #: keys a file leaves out when they hold their (empty) default: added after the shipped
 #: scenarios were written, so those files keep their text
 OPTIONAL_KEYS = ("per_side_limbs", "hold_arms", "shank_back_deg")
@@ -107,7 +113,8 @@ _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": fl
           "parameters": list,
           "arm_std": float, "quiet_arms": bool, "arms_from": str,
           "hold_arms": bool, "offsets": dict, "to": float, "step": float, "quorum": float,
-          "patience": int, "stand_height": float, "finish_height": float}
+          "patience": int, "stand_height": float, "finish_height": float,
+          "hold": bool, "hold_factor": float, "hold_margin": float}
 
 
 @dataclass
@@ -303,6 +310,11 @@ def from_dict(raw: Mapping, where: str = "<scenario>", base_dir: Optional[Path] 
                                 "(seat_heights' first is the nominal seat)")
         sections["chair"]["seat_heights"] = [float(h) for h in heights]
     _check_seat_lowering(sections, measures, where)
+    final = sections["final"]
+    if not final["hold_factor"] > 0 or not final["hold_margin"] >= 0:
+        raise ScenarioError(f"{where}: [final] hold_factor = {final['hold_factor']}, "
+                            f"hold_margin = {final['hold_margin']}: expected a factor > 0 "
+                            "and a margin >= 0")
     over = sections["pose"]["coordinates_deg"]
     if not isinstance(over, dict) or not all(isinstance(v, (int, float)) and
                                              not isinstance(v, bool) for v in over.values()):

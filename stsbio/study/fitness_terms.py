@@ -15,12 +15,6 @@ from dataclasses import dataclass
 __all__ = ["FitnessTerms", "fitness_terms"]
 
 
-def _effort_classes() -> tuple:
-    """The measure types counted as effort."""
-    from ..measures import CubedMuscleActivation, MotorTorque, Wang2012
-    return (Wang2012, CubedMuscleActivation, MotorTorque)
-
-
 @dataclass(frozen=True)
 class FitnessTerms:
     fitness: float
@@ -39,9 +33,10 @@ class FitnessTerms:
 
 def fitness_terms(rp) -> FitnessTerms:
     """The terms of a :class:`~stsbio.study.replay.Replay`'s fitness (a scenario scored on
-    several seats keys its scores ``"<height>:<measure>"``; they are summed per measure)."""
-    effort_types = _effort_classes()
-    effort_names = {m.name for m in rp.setup.measures if isinstance(m, effort_types)}
+    several seats keys its scores ``"<height>:<measure>"``; they are summed per measure).  A
+final run's ([final] hold) terms are what its fitness counts: the effort, and each held
+measure's excess over its start."""
+    effort_names = {m.name for m in rp.setup.measures if m.effort}
     per = {}
     for key, score in rp.evaluation.scores.items():
         name = key.rsplit(":", 1)[-1]
