@@ -158,3 +158,29 @@ def test_a_waiting_best_is_written_after_a_later_generation(monkeypatch, tmp_pat
     assert written == [3, 4] and not w.pending
     w.tick(7)
     assert written == [3, 4]                        # nothing new: nothing written
+
+
+def test_a_stop_asked_for_ends_the_run_at_the_next_generation(tmp_path):
+    """stsbio.optimize.stop: a SIGTERM whose SystemExit was lost (raised in a finalizer)
+    still stops the run, before the next generation; the checkpoint and status stand, and
+    --resume goes on from there."""
+    from stsbio.optimize.stop import clear_stop, request_stop
+
+    def stop_at_3(g):
+        if g == 3:
+            request_stop(143)
+
+    out = tmp_path / "run"
+    try:
+        with pytest.raises(SystemExit) as err:
+            optimize(rosenbrock, x0=np.zeros(4), std=0.5, evaluator=SerialEvaluator(),
+                     out_dir=out, max_generations=50, seed=1, popsize=6, progress=False,
+                     on_generation=stop_at_3)
+    finally:
+        clear_stop()
+    assert err.value.code == 143
+    st = json.loads((out / "status.json").read_text())
+    assert st["state"] == "interrupted" and st["generation"] == 4     # 0-3 done, 4 not begun
+    res = optimize(rosenbrock, x0=np.zeros(4), std=0.5, evaluator=SerialEvaluator(),
+                   out_dir=out, max_generations=6, seed=1, popsize=6, progress=False, resume=True)
+    assert res.generations == 6 and len(_read_csv(out / "history.csv")) == 6

@@ -33,6 +33,8 @@ def add_parser(sub) -> None:
 
 
 def _terminate(signum, frame):
+    from ..optimize.stop import request_stop
+    request_stop(128 + signum)   # should this exit be lost, the next generation stops
     raise SystemExit(128 + signum)
 
 
@@ -63,6 +65,8 @@ def run(args) -> int:
         return 128 + signal.SIGINT
     finally:
         signal.signal(signal.SIGTERM, previous)
+        from ..optimize.stop import clear_stop
+        clear_stop()
     results = res.runs if hasattr(res, "runs") else [res]
     for s, r in zip(seeds, results):
         print(f"seed {s}: best {r.best_fitness:.6g} at generation {r.best_generation} "

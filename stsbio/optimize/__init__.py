@@ -7,7 +7,8 @@
 Modules: :mod:`.cmaes` (CMA-ES driver, bounds, stop criteria), :mod:`.run` (one run:
 loop, results, checkpoints), :mod:`.batch` (several seeds), :mod:`.evaluators`
 (serial, process pool, dask), :mod:`.faults` (failed candidates), :mod:`.checkpoint`,
-:mod:`.results` (results folder), :mod:`.progress` (atomic writes: :mod:`stsbio.atomic`).
+:mod:`.results` (results folder), :mod:`.progress` (atomic writes: :mod:`stsbio.atomic`),
+:mod:`.stop` (a stop asked for by a signal, taken before the next generation).
 """
 from .batch import BatchResult, run_batch
 from .checkpoint import CheckpointError, load_checkpoint, save_checkpoint

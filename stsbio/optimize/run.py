@@ -175,6 +175,8 @@ class Run:
         """The candidates of the next generation."""
         if self.done:
             raise RuntimeError(f"run is finished ({self.stop_reason})")
+        from .stop import check_stop
+        check_stop()
         self._pending = self.cma.ask()
         return self._pending
 
