@@ -18,6 +18,8 @@ def test_held_scores_keep_effort_and_charge_only_the_excess_over_start_and_margi
     start = {"Wang2012": 5.0, "GRF_peak": 2.0, "0.44:SeatOffTime": 1.0}
     now = {"Wang2012": 4.0, "GRF_peak": 2.7, "0.44:SeatOffTime": 0.5}
     out = held_scores(now, start, {"Wang2012", "SeatOffTime"}, factor=10.0, margin=0.5)
+    assert held_scores(now, start, (), 10.0, margin=0.5, tolerance=0.1)["GRF_peak"] == \
+        pytest.approx(0.0)                                     # 2.7 <= 2.0 + 0.5 + 0.2
     assert out == {"Wang2012": 4.0, "GRF_peak": pytest.approx(2.0),   # 10 x (2.7-2.0-0.5)
                    "0.44:SeatOffTime": 0.5}                        # a seat's effort key
     better = held_scores({"Wang2012": 4.0, "GRF_peak": 1.0, "0.44:SeatOffTime": 0.5}, start,
@@ -35,7 +37,8 @@ def short(tmp_path):
 
 def test_a_final_run_starts_at_its_effort_and_charges_a_worsened_penalty(short):
     plain = SimulationObjective(short)
-    held = SimulationObjective(short.with_changes(final={"hold": True, "hold_margin": 0.0}))
+    held = SimulationObjective(short.with_changes(final={"hold": True, "hold_margin": 0.0,
+                                                            "hold_tolerance": 0.0}))
     start = plain.evaluate()
     ev = held.evaluate()
     assert start.scores["PelvisHeight"] > 0                      # a penalty to hold
@@ -58,9 +61,10 @@ def test_a_final_run_starts_at_its_effort_and_charges_a_worsened_penalty(short):
     assert ev.scores["PelvisHeight"] == pytest.approx(10.0 * excess, rel=1e-12)
     assert ev.fitness == pytest.approx(10.0 * excess + sum(moved.scores[k] for k in EFFORT),
                                        rel=1e-12)
-    roomy = SimulationObjective(short.with_changes(final={"hold": True,
-                                                          "hold_margin": 2 * excess}))
-    assert roomy.evaluate(x).scores["PelvisHeight"] == 0.0        # within the margin
+    for room in ({"hold_margin": 2 * excess, "hold_tolerance": 0.0},
+                 {"hold_margin": 0.0, "hold_tolerance": 2 * excess / start.scores["PelvisHeight"]}):
+        roomy = SimulationObjective(short.with_changes(final={"hold": True, **room}))
+        assert roomy.evaluate(x).scores["PelvisHeight"] == 0.0   # within the margin
 
     again = pickle.loads(pickle.dumps(held))                      # what a process pool gets
     assert again(x)[0] == pytest.approx(ev.fitness, rel=1e-12)
@@ -77,7 +81,8 @@ def test_a_final_run_on_several_seats_holds_each_seats_scores(short):
 def test_the_final_section_is_written_only_when_set_and_checked(short, tmp_path):
     assert "[final]" not in short.to_toml()
     text = short.with_changes(final={"hold": True}).to_toml()
-    assert "[final]\nhold = true\nhold_factor = 10.0\nhold_margin = 0.5\n" in text
+    assert ("[final]\nhold = true\nhold_factor = 10.0\nhold_margin = 0.5\n"
+            "hold_tolerance = 0.02\n") in text
     p = tmp_path / "bad.toml"
     p.write_text(short.to_toml() + "\n[final]\nhold = true\nhold_factor = 0\n")
     with pytest.raises(ScenarioError, match=r"bad\.toml: \[final\] hold_factor = 0.0"):

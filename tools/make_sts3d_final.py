@@ -23,6 +23,7 @@ SOLUTIONS = [f"{s}_{c}" for s in ("AC", "AS", "AP", "TP") for c in ("normal", "l
 OPTIMIZER = {"popsize": 16, "sigma": 0.01, "max_generations": 40}
 HOLD_FACTOR = 10.0
 HOLD_MARGIN = 0.5
+HOLD_TOLERANCE = 0.02
 
 
 def final_scenario(solution: str) -> str:
@@ -37,7 +38,8 @@ def final_scenario(solution: str) -> str:
         name=f"{solution}_final",
         controller={"init": f"../../init/{start.name}"},
         search=dict(DEFAULTS["search"]), seat_lowering=dict(DEFAULTS["seat_lowering"]),
-        final={"hold": True, "hold_factor": HOLD_FACTOR, "hold_margin": HOLD_MARGIN}, optimizer=OPTIMIZER)
+        final={"hold": True, "hold_factor": HOLD_FACTOR, "hold_margin": HOLD_MARGIN,
+               "hold_tolerance": HOLD_TOLERANCE}, optimizer=OPTIMIZER)
     head = (f"# {solution}_final: written by tools/make_sts3d_final.py from "
             f"results/{solution}/scenario.toml; edit that tool, not this file.\n"
             "# The thesis's final run (3.4): effort alone, every other measure held at the "

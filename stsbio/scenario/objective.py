@@ -25,7 +25,7 @@ seats) and count in the mean like the seats.
 
 A scenario with ``[final] hold = true`` is a final run (thesis 3.4,
 :mod:`stsbio.scenario.final_run`): its fitness is the effort measures' scores plus each
-other measure's excess over its score at the start (and ``hold_margin``), ``hold_factor``
+other measure's excess over its score at the start (and its margin), ``hold_factor``
 times; ``scores`` are
 then those contributions and ``raw_scores`` the measures' own.
 
@@ -164,7 +164,7 @@ class SimulationObjective:
         effort = {m.name for m in self.setup.measures if m.effort}
         ev.raw_scores = ev.scores
         ev.scores = held_scores(ev.scores, self._start_scores, effort, final["hold_factor"],
-                                final["hold_margin"])
+                                final["hold_margin"], final["hold_tolerance"])
         ev.fitness = float(sum(ev.scores.values()))
         if not math.isfinite(ev.fitness):
             ev.fitness = math.inf

@@ -43,7 +43,8 @@ A scenario is a TOML file (or the same structure as a dict, for scripted batches
     [final]                          # optional: a final run (thesis 3.4): effort alone,
     hold = true                      # every other measure held at the start's score
     hold_factor = 10.0               # (stsbio.scenario.final_run): above it by more
-    hold_margin = 0.5                # than the margin counts 10 times
+    hold_margin = 0.5                # than the margin and 2 % (the tolerance) counts
+    hold_tolerance = 0.02            # 10 times
     [[measures]]
     type = "PelvisHeight"
     weight = 10
@@ -89,7 +90,7 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
                "scale": {}, "shift": {}, "quiet_arms": False, "arms_from": None, "hold_arms": False},
     "robust": {"offsets": {}},
     # stsbio.scenario.final_run: effort alone, every other measure held at the start's score
-    "final": {"hold": False, "hold_factor": 10.0, "hold_margin": 0.5},
+    "final": {"hold": False, "hold_factor": 10.0, "hold_margin": 0.5, "hold_tolerance": 0.02},
     # stsbio.scenario.seat_lowering: the seat lowered from [chair] seat_height to ``to``
     "seat_lowering": {"to": None, "step": 0.0005, "quorum": 0.25, "patience": 6,
                       "stand_height": 0.85, "finish_height": None},
@@ -114,7 +115,8 @@ _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": fl
           "arm_std": float, "quiet_arms": bool, "arms_from": str,
           "hold_arms": bool, "offsets": dict, "to": float, "step": float, "quorum": float,
           "patience": int, "stand_height": float, "finish_height": float,
-          "hold": bool, "hold_factor": float, "hold_margin": float}
+          "hold": bool, "hold_factor": float, "hold_margin": float,
+          "hold_tolerance": float}
 
 
 @dataclass
@@ -311,10 +313,12 @@ def from_dict(raw: Mapping, where: str = "<scenario>", base_dir: Optional[Path] 
         sections["chair"]["seat_heights"] = [float(h) for h in heights]
     _check_seat_lowering(sections, measures, where)
     final = sections["final"]
-    if not final["hold_factor"] > 0 or not final["hold_margin"] >= 0:
+    if not final["hold_factor"] > 0 or not final["hold_margin"] >= 0 or \
+            not final["hold_tolerance"] >= 0:
         raise ScenarioError(f"{where}: [final] hold_factor = {final['hold_factor']}, "
-                            f"hold_margin = {final['hold_margin']}: expected a factor > 0 "
-                            "and a margin >= 0")
+                            f"hold_margin = {final['hold_margin']}, hold_tolerance = "
+                            f"{final['hold_tolerance']}: expected a factor > 0, a margin "
+                            "and a tolerance >= 0")
     over = sections["pose"]["coordinates_deg"]
     if not isinstance(over, dict) or not all(isinstance(v, (int, float)) and
                                              not isinstance(v, bool) for v in over.values()):
