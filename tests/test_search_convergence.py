@@ -50,6 +50,16 @@ def test_a_run_stopped_on_min_progress_says_converged(tmp_path):
     assert "converged: under" not in st.describe()
 
 
+def test_a_final_run_says_so(tmp_path):
+    folder = _run_folder(tmp_path, [6.0, 5.9, 5.8], "max_generations")
+    assert not search_state(folder).final_run
+    text = (folder / "scenario.toml").read_text()
+    (folder / "scenario.toml").write_text(text + "\n[final]\nhold = true\n")
+    st = search_state(folder)
+    assert st.final_run and st.describe().startswith(
+        "final run (effort alone, every other term held), last run stopped at its generation")
+
+
 def test_generation_limit_and_short_runs(tmp_path):
     st = search_state(_run_folder(tmp_path, [5.0], "max_generations"))
     assert "stopped at its generation limit after 1 generations" in st.describe()

@@ -31,6 +31,7 @@ class SearchState:
     progress_window: int       # ... over this many last generations
     min_progress: float        # the run's stop criterion
     min_progress_window: int
+    final_run: bool = False    # a final run ([final] hold: effort alone, the rest held)
 
     @property
     def converged(self) -> bool:
@@ -41,7 +42,8 @@ class SearchState:
                "max_generations": "stopped at its generation limit"}.get(
             self.stop_reason, f"stopped ({self.stop_reason})")
         since = self.generations - 1 - self.best_generation
-        text = (f"last run {how} after {self.generations} generations (best at "
+        text = ("final run (effort alone, every other term held), " if self.final_run
+                else "") + (f"last run {how} after {self.generations} generations (best at "
                 f"{self.best_generation}" + (f", none better in the {since} after it"
                                              if since > 0 else "")
                 + f"); sigma {self.sigma_start:.3g} -> {self.sigma_end:.3g}")
@@ -69,7 +71,8 @@ def search_state(folder, window: int = 30) -> Optional[SearchState]:
         return None
     if history.empty or "best" not in history or "sigma" not in history:
         return None
-    opt = load_scenario(folder / "scenario.toml")["optimizer"]
+    sc = load_scenario(folder / "scenario.toml")
+    opt = sc["optimizer"]
     best = [float(b) for b in history["best"] if math.isfinite(b)]
     w = min(window, len(best))
     progress = relative_progress(best, w) if w >= 2 else math.nan
@@ -78,4 +81,4 @@ def search_state(folder, window: int = 30) -> Optional[SearchState]:
         stop_reason=status.get("stop_reason"), sigma_start=float(history["sigma"].iloc[0]),
         sigma_end=float(status["sigma"]), progress=progress, progress_window=w,
         min_progress=float(opt["min_progress"]),
-        min_progress_window=int(opt["min_progress_window"]))
+        min_progress_window=int(opt["min_progress_window"]), final_run=sc["final"]["hold"])
