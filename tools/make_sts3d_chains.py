@@ -116,11 +116,15 @@ _RUNS = {
              "init/AP_low_from_TP_push_best.par"),
         Step("results/AP_low", 80, "results/AP_low/best.par"))),   # peak
     # AC from TP_unloaded's rise with the AC curriculum's arms (per-side arm parameters)
+    # then searched on with every parameter free (session 26)
     "AC_normal": ("results/TP_unloaded/best.par", (
-        Step("results/AC_normal", 150, "results/AC_normal/best.par",
-             {"arms_from": "../../init/AC_normal_stand_best.par"}),)),
+        Step("curriculum/runs/AC_normal_from_TP_unloaded_run1", 150,
+             "init/AC_normal_from_TP_unloaded_run1_best.par",
+             {"arms_from": "../../init/AC_normal_stand_best.par"}),
+        Step("results/AC_normal", 100, "results/AC_normal/best.par"))),
     "AC_unloaded": ("results/TP_unloaded/best.par", (
-        Step("results/AC_normal", 150, "results/AC_normal/best.par",
+        Step("curriculum/runs/AC_normal_from_TP_unloaded_run1", 150,
+             "init/AC_normal_from_TP_unloaded_run1_best.par",
              {"arms_from": "../../init/AC_normal_stand_best.par"}),
         Step("curriculum/runs/AC_unloaded_from_TP_unloaded_run1", 100,
              "init/AC_unloaded_from_TP_unloaded_run1_best.par"),
