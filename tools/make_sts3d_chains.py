@@ -77,7 +77,11 @@ _RUNS = {
         Step("curriculum/runs/TP_unloaded_run1", 75, "init/TP_unloaded_run1_best.par"),
         Step("curriculum/runs/TP_unloaded_run3", 70, "init/TP_unloaded_run3_best.par",
              {"scale": _vas(0.5)}),
-        Step("results/TP_unloaded", 76, "results/TP_unloaded/best.par"))),
+        Step("curriculum/runs/TP_unloaded_run4", 76, "init/TP_unloaded_run4_best.par"),
+        # searched on (session 26): run 5 on run 4's scenario, then today's from the best
+        # of its trail there (generation 31)
+        Step("curriculum/runs/TP_unloaded_run5", 60, "init/TP_unloaded_run5_gen31_best.par"),
+        Step("results/TP_unloaded", 27, "results/TP_unloaded/best.par"))),
     "AS_unloaded": ("init/AS_normal_run1_best.par", (
         Step("curriculum/runs/AS_unloaded_run1", 198, "init/AS_unloaded_run1_best.par"),
         Step("curriculum/runs/AS_unloaded_run2", 44, "init/AS_unloaded_run2_best.par",
@@ -117,12 +121,12 @@ _RUNS = {
         Step("results/AP_low", 80, "results/AP_low/best.par"))),   # peak
     # AC from TP_unloaded's rise with the AC curriculum's arms (per-side arm parameters)
     # then searched on with every parameter free (session 26)
-    "AC_normal": ("results/TP_unloaded/best.par", (
+    "AC_normal": ("init/TP_unloaded_run4_best.par", (
         Step("curriculum/runs/AC_normal_from_TP_unloaded_run1", 150,
              "init/AC_normal_from_TP_unloaded_run1_best.par",
              {"arms_from": "../../init/AC_normal_stand_best.par"}),
         Step("results/AC_normal", 100, "results/AC_normal/best.par"))),
-    "AC_unloaded": ("results/TP_unloaded/best.par", (
+    "AC_unloaded": ("init/TP_unloaded_run4_best.par", (
         Step("curriculum/runs/AC_normal_from_TP_unloaded_run1", 150,
              "init/AC_normal_from_TP_unloaded_run1_best.par",
              {"arms_from": "../../init/AC_normal_stand_best.par"}),
