@@ -44,6 +44,9 @@ def test_a_final_run_starts_at_its_effort_and_charges_a_worsened_penalty(short):
     assert start.scores["PelvisHeight"] > 0                      # a penalty to hold
     assert ev.fitness == pytest.approx(sum(start.scores[k] for k in EFFORT), rel=1e-12)
     assert ev.raw_scores == start.scores and ev.scores["PelvisHeight"] == 0.0
+    out = ev.to_json()["measures"]["PelvisHeight"]
+    assert out["score"] == 0.0 and out["raw_score"] == start.scores["PelvisHeight"]
+    assert "raw_score" not in start.to_json()["measures"]["PelvisHeight"]
 
     t = plain.template
     worse = None

@@ -26,8 +26,7 @@ seats) and count in the mean like the seats.
 A scenario with ``[final] hold = true`` is a final run (thesis 3.4,
 :mod:`stsbio.scenario.final_run`): its fitness is the effort measures' scores plus each
 other measure's excess over its score at the start (and its margin), ``hold_factor``
-times; ``scores`` are
-then those contributions and ``raw_scores`` the measures' own.
+times; ``scores`` are then those contributions and ``raw_scores`` the measures' own.
 
 Termination (thesis 3.4): the run stops when the mass centre is below
 ``[simulation] fall_height`` after ``fall_after`` s (checked every 10 ms).  A run that
@@ -67,7 +66,9 @@ class Evaluation:
     def to_json(self) -> dict:
         return {"fitness": self.fitness, "status": self.status, "message": self.message,
                 "end_time": self.end_time, "terminated_early": self.terminated_early,
-                "measures": {k: {"value": self.values[k], "score": self.scores[k]}
+                "measures": {k: {"value": self.values[k], "score": self.scores[k],
+                                 **({"raw_score": self.raw_scores[k]} if self.raw_scores
+                                    else {})}
                              for k in self.values},
                 "wall_time": self.wall_time}
 
