@@ -20,9 +20,9 @@ def test_ac_normal_rises_before_the_window_and_its_lowest_is_the_replays():
     r = tool.rise_timing(sc, {n: par[n] for n in par.names})
     assert 0.9 < r["rise"] < 1.5 and r["end"] == pytest.approx(3.0)
     assert r["at"] >= r["lowest_after"] >= 0.88           # the study's "stands"
-    # the optimizer's own record of the same solution: stands_through's shortfall is the
-    # lowest pelvis after 1.5 s below its min_height
+    # the optimizer's own record of the same solution: stands_through's value is how far
+    # the lowest pelvis after 1.5 s is below its min_height (0 when it never is)
     best = json.loads((STUDY / "results" / "AC_normal" / "best_measures.json").read_text())
     m = best["measures"]["stands_through"]
     floor = next(x["min_height"] for x in sc.measures if x.get("name") == "stands_through")
-    assert r["lowest_after"] == pytest.approx(floor - m["value"], abs=2e-3)
+    assert m["value"] == pytest.approx(max(0.0, floor - r["lowest_after"]), abs=2e-3)
