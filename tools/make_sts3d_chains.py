@@ -125,7 +125,7 @@ _RUNS = {
         Step("curriculum/runs/AC_normal_from_TP_unloaded_run1", 150,
              "init/AC_normal_from_TP_unloaded_run1_best.par",
              {"arms_from": "../../init/AC_normal_stand_best.par"}),
-        Step("results/AC_normal", 100, "results/AC_normal/best.par"))),
+        Step("results/AC_normal", 200, "results/AC_normal/best.par"))),
     "AC_unloaded": ("init/TP_unloaded_run4_best.par", (
         Step("curriculum/runs/AC_normal_from_TP_unloaded_run1", 150,
              "init/AC_normal_from_TP_unloaded_run1_best.par",
