@@ -12,9 +12,10 @@ simulations."  A scenario with ::
 scores a candidate as the sum of its effort measures' scores (``Measure.effort``: cubed
 activation, motor torque, Wang2012) plus, for every other measure, ``hold_factor`` times
 the amount by which its score exceeds the score the start ([controller] init, the
-template's values) has on it plus ``hold_margin`` plus ``hold_tolerance`` times that score.  At the start the fitness is its effort
-alone; a candidate that makes a penalty worse by more than the margin pays for it many
-times over, and one that makes a penalty better gains nothing for it.  So the search
+template's values) has on it, plus ``hold_margin``, plus ``hold_tolerance`` times that
+score.  At the start the fitness is its effort alone; a candidate that makes a penalty
+worse by more than the margin pays for it many times over, and one that makes a penalty
+better gains nothing for it.  So the search
 minimizes effort with every task term of the solution it starts from held as a
 constraint: where the thesis's penalties were met (zero) in its final runs, ours are met
 at the level the earlier runs reached.
