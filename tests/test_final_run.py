@@ -93,3 +93,19 @@ def test_the_final_section_is_written_only_when_set_and_checked(short, tmp_path)
     p.write_text(short.to_toml() + "\n[final]\nhold = 1\n")
     with pytest.raises(ScenarioError, match=r"bad\.toml: \[final\] hold = 1: expected bool"):
         load_scenario(p)
+
+
+def test_the_studys_final_run_scenarios_are_the_tools_and_start_from_the_shipped_solutions():
+    """studies/sts3d/stages/final/<S>.toml (tools/make_sts3d_final.py): the shipped
+    solution's own scenario, held, started from a copy of its best."""
+    from repo_modules import REPO, load
+    tool = load("tools/make_sts3d_final.py")
+    for solution in tool.SOLUTIONS:
+        path = tool.HERE / "stages" / "final" / f"{solution}.toml"
+        assert path.read_text() == tool.final_scenario(solution), path
+        sc = load_scenario(path)
+        assert sc["final"]["hold"] and sc["search"]["states"] == []
+        start = sc.path(sc["controller"]["init"])
+        shipped = REPO / "studies" / "sts3d" / "results" / solution
+        assert start.read_bytes() == (shipped / "best.par").read_bytes(), solution
+        assert sc.measures == load_scenario(shipped / "scenario.toml").measures

@@ -26,13 +26,17 @@ HOLD_MARGIN = 0.5
 HOLD_TOLERANCE = 0.02
 
 
+def start_file(solution: str):
+    """Where a final run starts: init/<S>_prefinal_best.par (main() copies it there)."""
+    return HERE / "init" / f"{solution}_prefinal_best.par"
+
+
 def final_scenario(solution: str) -> str:
+    """The final-run scenario's text."""
     from stsbio.scenario import load_scenario
     from stsbio.scenario.spec import DEFAULTS
     src = HERE / "results" / solution
-    start = HERE / "init" / f"{solution}_prefinal_best.par"
-    if not start.exists():
-        shutil.copyfile(src / "best.par", start)
+    start = start_file(solution)
     sc = load_scenario(src / "scenario.toml")
     sc = sc.with_changes(
         name=f"{solution}_final",
@@ -53,6 +57,9 @@ def main(argv: list[str]) -> int:
     for solution in argv or SOLUTIONS:
         if solution not in SOLUTIONS:
             raise SystemExit(f"unknown solution {solution!r}; known: {', '.join(SOLUTIONS)}")
+        start = start_file(solution)
+        if not start.exists():   # once: the start stays put when the final run ships
+            shutil.copyfile(HERE / "results" / solution / "best.par", start)
         (out / f"{solution}.toml").write_text(final_scenario(solution))
     return 0
 
