@@ -39,12 +39,9 @@ from __future__ import annotations
 import math
 from typing import Mapping
 
+from .objective import measure_name
+
 __all__ = ["held_scores"]
-
-
-def _measure_name(key: str) -> str:
-    """``"<seat>:<measure>"`` keys (a scenario scored on several seats) name the measure last."""
-    return key.rsplit(":", 1)[-1]
 
 
 def held_scores(scores: Mapping[str, float], start: Mapping[str, float],
@@ -56,7 +53,7 @@ def held_scores(scores: Mapping[str, float], start: Mapping[str, float],
     effort_names = set(effort_names)
     out = {}
     for key, score in scores.items():
-        if _measure_name(key) in effort_names:
+        if measure_name(key) in effort_names:
             out[key] = score
             continue
         ref = start.get(key)

@@ -43,9 +43,15 @@ import numpy as np
 
 from .spec import Scenario
 
-__all__ = ["SimulationObjective", "Evaluation"]
+__all__ = ["SimulationObjective", "Evaluation", "measure_name"]
 
 _CHECK_EVERY = 10  # steps between termination checks
+
+
+def measure_name(key: str) -> str:
+    """The measure an :class:`Evaluation`'s score key names: the key itself, or the part
+    after the last ``:`` of a seat's or shifted run's (``"0.414@P1.duration-0.01:GRF_peak"``)."""
+    return key.rsplit(":", 1)[-1]
 
 
 @dataclass
@@ -79,7 +85,7 @@ class SimulationObjective:
     def __init__(self, scenario: Scenario):
         self.scenario = scenario
         self._setup = None
-        self._start_scores = None  # a final run's: the start's scores, once
+        self._held = None  # a final run's: (the start's scores, the effort measures), once
         heights = scenario["chair"].get("seat_heights")
         offsets = scenario["robust"]["offsets"]
         #: one objective per seat of ``[chair] seat_heights`` (None: a single seat)
@@ -160,11 +166,12 @@ class SimulationObjective:
         if not final["hold"]:
             return ev
         from .final_run import held_scores
-        if self._start_scores is None:
-            self._start_scores = self._evaluate(None, False).scores
-        effort = {m.name for m in self.setup.measures if m.effort}
+        if self._held is None:
+            self._held = (self._evaluate(None, False).scores,
+                          {m.name for m in self.setup.measures if m.effort})
+        start, effort = self._held
         ev.raw_scores = ev.scores
-        ev.scores = held_scores(ev.scores, self._start_scores, effort, final["hold_factor"],
+        ev.scores = held_scores(ev.scores, start, effort, final["hold_factor"],
                                 final["hold_margin"], final["hold_tolerance"])
         ev.fitness = float(sum(ev.scores.values()))
         if not math.isfinite(ev.fitness):

@@ -33,13 +33,14 @@ class FitnessTerms:
 
 def fitness_terms(rp) -> FitnessTerms:
     """The terms of a :class:`~stsbio.study.replay.Replay`'s fitness (a scenario scored on
-    several seats keys its scores ``"<height>:<measure>"``; they are summed per measure).  A
-final run's ([final] hold) terms are what its fitness counts: the effort, and each held
-measure's excess over its start."""
+    several seats keys its scores ``"<height>:<measure>"``; they are summed per measure).
+    A final run's ([final] hold) terms are what its fitness counts: the effort, and each
+    held measure's excess over its start."""
+    from ..scenario.objective import measure_name
     effort_names = {m.name for m in rp.setup.measures if m.effort}
     per = {}
     for key, score in rp.evaluation.scores.items():
-        name = key.rsplit(":", 1)[-1]
+        name = measure_name(key)
         per[name] = per.get(name, 0.0) + float(score)
     effort = sum(v for k, v in per.items() if k in effort_names)
     largest = tuple(sorted(((k, v) for k, v in per.items() if v > 0),
