@@ -65,19 +65,3 @@ def test_study_runs_each_chain_into_its_solution_folder():
         assert c.final is not None and c.final.stem == names[-1]
         assert c.solution == STUDY / "results" / solution
 
-
-def test_a_final_run_is_its_chains_last_step_and_moves_the_start_it_ran_from():
-    Step = chains.Step
-    runs = {"TP_normal": ("init/root.par", (
-                Step("curriculum/runs/TP_normal_run1", 100, "init/TP_normal_run1_best.par"),
-                Step("results/TP_normal", 96, "results/TP_normal/best.par"))),
-            "AP_low": ("results/TP_normal/best.par", (
-                Step("results/AP_low", 80, "results/AP_low/best.par"),))}
-    out = chains._with_final_runs(runs, {"TP_normal": 40})
-    root, steps = out["TP_normal"]
-    assert root == "init/root.par" and steps[0] == runs["TP_normal"][1][0]
-    assert steps[1] == Step("curriculum/runs/TP_normal_prefinal", 96,
-                            "init/TP_normal_prefinal_best.par")
-    assert steps[2] == Step("results/TP_normal", 40, "results/TP_normal/best.par")
-    assert out["AP_low"] == ("init/TP_normal_prefinal_best.par", runs["AP_low"][1])
-    assert chains._with_final_runs(runs, {}) == runs

@@ -25,8 +25,7 @@ AC_low's AC_normal's lowered down AC's seat ladder to 0.445 m.  TP_normal, AS_no
 AP_normal were searched on in session 25: AP_normal's and TP_unloaded's roots are
 TP_normal's first run's best (init/TP_normal_run1_best.par), AS_unloaded's AS_normal's and
 AP_unloaded's AP_normal's (init/<S>_normal_run1_best.par), the starts they had, so a rerun
-starts them there, not from the rerun normal-seat solution.  A solution's final run (thesis
-3.4, FINAL_RUNS) is its chain's last step.  AC_low's feet5 and feet6
+starts them there, not from the rerun normal-seat solution.  AC_low's feet5 and feet6
 started from the search mean of the run before (tools/mean_par.py) where a rerun starts
 from that run's best.
 """
@@ -55,9 +54,8 @@ class Step:
     template_std: bool = False  # its start file had the template's stds (a tool wrote it)
 
 
-#: solution -> (root start, the steps in order; the last is the solution's own run), as
-#: they ran before the final runs (FINAL_RUNS)
-_RUNS = {
+#: solution -> (root start, the steps in order; the last is the solution's own run)
+CHAINS = {
     "TP_normal": ("init/AS_normal_stage2_best.par", (
         Step("curriculum/runs/TP_normal_run1", 100, "init/TP_normal_run1_best.par"),
         Step("results/TP_normal", 96, "results/TP_normal/best.par"))),   # searched on
@@ -154,37 +152,6 @@ _RUNS = {
         Step("curriculum/runs/AC_low_feet6_run1", 295, "init/AC_low_feet6_run1_best.par"),
         Step("results/AC_low", 60, "results/AC_low/best.par"))),
 }
-
-#: solutions whose final run (thesis 3.4: effort alone, every other measure held;
-#: stages/final/, tools/make_sts3d_final.py) shipped -> the generations it ran.  Its start,
-#: the solution before it, moved to curriculum/runs/<S>_prefinal (its best:
-#: init/<S>_prefinal_best.par), and every chain that started from it starts from that file.
-FINAL_RUNS: dict = {}
-
-
-def _with_final_runs(runs: dict, finals: dict) -> dict:
-    """The chains with each shipped final run appended to its solution's, and every step and
-    root that named the solution before it (results/<S>) renamed to where it moved."""
-    def moved(run: str) -> str:
-        s = run.removeprefix("results/")
-        return f"curriculum/runs/{s}_prefinal" if s in finals and s != run else run
-
-    def start(path: str) -> str:
-        s = path.removeprefix("results/").removesuffix("/best.par")
-        return f"init/{s}_prefinal_best.par" if s in finals and s != path else path
-
-    out = {}
-    for solution, (root, steps) in runs.items():
-        steps = tuple(Step(moved(st.run), st.generations, start(st.committed), st.search,
-                           st.template_std) for st in steps)
-        if solution in finals:
-            steps += (Step(f"results/{solution}", finals[solution],
-                           f"results/{solution}/best.par"),)
-        out[solution] = (start(root), steps)
-    return out
-
-
-CHAINS = _with_final_runs(_RUNS, FINAL_RUNS)
 
 
 def step_name(solution: str, k: int, steps) -> str:
