@@ -54,11 +54,36 @@ class Step:
     template_std: bool = False  # its start file had the template's stds (a tool wrote it)
 
 
+#: TP_unloaded's runs from TP_normal's first run's best (TP_normal's chain goes on from them)
+_TP_UNLOADED = (
+    Step("curriculum/runs/TP_unloaded_run1", 75, "init/TP_unloaded_run1_best.par"),
+    Step("curriculum/runs/TP_unloaded_run3", 70, "init/TP_unloaded_run3_best.par",
+         {"scale": _vas(0.5)}),
+    Step("curriculum/runs/TP_unloaded_run4", 76, "init/TP_unloaded_run4_best.par"),
+    # searched on (session 26): run 5 on run 4's scenario, then today's from the best of its
+    # trail there (generation 31)
+    Step("curriculum/runs/TP_unloaded_run5", 60, "init/TP_unloaded_run5_gen31_best.par"),
+    Step("results/TP_unloaded", 27, "results/TP_unloaded/best.par"))
+
+#: AC_unloaded's runs: TP_unloaded's rise with the AC curriculum's arms, then the knee penalty
+_AC_UNLOADED = (
+    Step("curriculum/runs/AC_normal_from_TP_unloaded_run1", 150,
+         "init/AC_normal_from_TP_unloaded_run1_best.par",
+         {"arms_from": "../../init/AC_normal_stand_best.par"}),
+    Step("curriculum/runs/AC_unloaded_from_TP_unloaded_run1", 100,
+         "init/AC_unloaded_from_TP_unloaded_run1_best.par"),
+    Step("results/AC_unloaded", 100, "results/AC_unloaded/best.par", {"scale": _vas(0.8)}))
+
 #: solution -> (root start, the steps in order; the last is the solution's own run)
 CHAINS = {
+    # TP_normal: TP_unloaded's chain, then searched on from its solution without the knee
+    # penalty (session 27: that solution scored better on TP_normal's objective than the
+    # TP_normal of the time, curriculum/runs/TP_normal_run2)
     "TP_normal": ("init/AS_normal_stage2_best.par", (
         Step("curriculum/runs/TP_normal_run1", 100, "init/TP_normal_run1_best.par"),
-        Step("results/TP_normal", 96, "results/TP_normal/best.par"))),   # searched on
+        *_TP_UNLOADED[:-1],
+        Step("results/TP_unloaded", 27, "init/TP_unloaded_run6_gen26_best.par"),
+        Step("results/TP_normal", 60, "results/TP_normal/best.par"))),
     "AS_normal": ("init/AS_normal_stage6_best.par", (
         Step("curriculum/runs/AS_normal_run1", 76, "init/AS_normal_run1_best.par",
              {"arm_std": 0.1}, True),
@@ -71,15 +96,7 @@ CHAINS = {
              {"quiet_arms": True, "arm_std": 0.1}, True),
         Step("curriculum/runs/AP_normal_run1", 63, "init/AP_normal_run1_best.par"),
         Step("results/AP_normal", 299, "results/AP_normal/best.par"))),   # searched on
-    "TP_unloaded": ("init/TP_normal_run1_best.par", (
-        Step("curriculum/runs/TP_unloaded_run1", 75, "init/TP_unloaded_run1_best.par"),
-        Step("curriculum/runs/TP_unloaded_run3", 70, "init/TP_unloaded_run3_best.par",
-             {"scale": _vas(0.5)}),
-        Step("curriculum/runs/TP_unloaded_run4", 76, "init/TP_unloaded_run4_best.par"),
-        # searched on (session 26): run 5 on run 4's scenario, then today's from the best
-        # of its trail there (generation 31)
-        Step("curriculum/runs/TP_unloaded_run5", 60, "init/TP_unloaded_run5_gen31_best.par"),
-        Step("results/TP_unloaded", 27, "results/TP_unloaded/best.par"))),
+    "TP_unloaded": ("init/TP_normal_run1_best.par", _TP_UNLOADED),
     "AS_unloaded": ("init/AS_normal_run1_best.par", (
         Step("curriculum/runs/AS_unloaded_run1", 198, "init/AS_unloaded_run1_best.par"),
         Step("curriculum/runs/AS_unloaded_run2", 44, "init/AS_unloaded_run2_best.par",
@@ -117,21 +134,16 @@ CHAINS = {
         Step("curriculum/runs/AP_low_from_TP_push_run1", 35,
              "init/AP_low_from_TP_push_best.par"),
         Step("results/AP_low", 80, "results/AP_low/best.par"))),   # peak
-    # AC from TP_unloaded's rise with the AC curriculum's arms (per-side arm parameters)
-    # then searched on with every parameter free (session 26)
+    # AC from TP_unloaded's rise with the AC curriculum's arms (per-side arm parameters),
+    # AC_unloaded's chain, then searched on from its solution with every parameter free and
+    # no knee penalty (session 27: that solution scored better on AC_normal's objective than
+    # the AC_normal of the time, curriculum/runs/AC_normal_all_run1)
     "AC_normal": ("init/TP_unloaded_run4_best.par", (
-        Step("curriculum/runs/AC_normal_from_TP_unloaded_run1", 150,
-             "init/AC_normal_from_TP_unloaded_run1_best.par",
-             {"arms_from": "../../init/AC_normal_stand_best.par"}),
-        Step("results/AC_normal", 200, "results/AC_normal/best.par"))),
-    "AC_unloaded": ("init/TP_unloaded_run4_best.par", (
-        Step("curriculum/runs/AC_normal_from_TP_unloaded_run1", 150,
-             "init/AC_normal_from_TP_unloaded_run1_best.par",
-             {"arms_from": "../../init/AC_normal_stand_best.par"}),
-        Step("curriculum/runs/AC_unloaded_from_TP_unloaded_run1", 100,
-             "init/AC_unloaded_from_TP_unloaded_run1_best.par"),
-        Step("results/AC_unloaded", 100, "results/AC_unloaded/best.par",
-             {"scale": _vas(0.8)}))),
+        *_AC_UNLOADED[:-1],
+        Step("results/AC_unloaded", 100, "init/AC_unloaded_from_TP_unloaded_vas_best.par",
+             {"scale": _vas(0.8)}),
+        Step("results/AC_normal", 60, "results/AC_normal/best.par"))),
+    "AC_unloaded": ("init/TP_unloaded_run4_best.par", _AC_UNLOADED),
     # AS from AP_low's run 4 (a low-seat rise with no arm support; run 1 resumed twice)
     "AS_low": ("init/AP_low_from_TP_run4_best.par", (
         Step("curriculum/runs/AS_low_from_AP_run1", 247, "init/AS_low_from_AP_run1_best.par"),

@@ -31,6 +31,7 @@ from ..atomic import atomic_write_text
 from .acceptance import solution_checks, study_checks
 from .analysis import KINEMATICS_COLUMNS, analyze
 from .convergence import search_state
+from .cross_scores import cross_checks, cross_scores
 from .fitness_terms import fitness_terms
 from .replay import find_solution, replay
 from .table3 import THESIS_SOURCE, table3_frame, table3_html, table3_markdown, write_table3
@@ -115,7 +116,12 @@ def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
              "<a href='table3.md'>table3.md</a>.</p>",
              "<h2>Search: convergence and fitness terms</h2>",
              _search_html(study, searches, terms),
-             "<h2>Acceptance across conditions</h2>", _checks_html(across)]
+             "<h2>Acceptance across conditions</h2>", _checks_html(across),
+             "<p>\"Best of its strategy's solutions\": each solution replayed under the "
+             "objective of its strategy's other conditions with the same chair and pose "
+             "(normal seat and knee unloading). A comparison between two conditions is the "
+             "conditions' only if neither's solution scores better on the other's objective "
+             "than the other's own (stsbio.study.cross_scores).</p>"]
     if study.differences.strip():
         parts += ["<h2>Where ours differ from the thesis, and why</h2>",
                   f"<pre>{html.escape(study.differences.strip())}</pre>"]
@@ -244,6 +250,11 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
                         not_solutions={k for k, f in failed.items() if f})
         figs["figure7"] = "figures/figure7.png"
     across = study_checks(analyses, study.strategies, failed)
+    # each solution on its sibling conditions' objectives (same chair and pose): is it the
+    # best we have for its own?  Only solutions are compared (a failed one is no candidate)
+    cross = cross_scores({k: a.replay for k, a in analyses.items() if not failed.get(k)},
+                         study.strategies)
+    across += cross_checks(cross)
     frame = table3_frame(study, analyses, states)
     write_table3(frame, out / "table3.csv")
     atomic_write_text(out / "table3.md", table3_markdown(frame))
