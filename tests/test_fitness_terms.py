@@ -37,13 +37,13 @@ def test_a_zero_fitness_has_no_share():
     assert t.effort == 0.0 and math.isnan(t.effort_share)
 
 
-def test_tp_normals_fitness_is_mostly_its_grf_peak_not_effort():
-    """Measured on the shipped TP_normal: the effort measures make about 6 % of its
-    fitness; its largest term is the GRF peak penalty."""
+def test_tp_normals_fitness_is_mostly_its_seat_off_penalty_not_effort():
+    """Measured on the shipped TP_normal: the effort measures make about 12 % of its
+    fitness; its largest term is the seat-off time penalty (23.3 of 42.4)."""
     study = load_study("sts3d")
     c = next(c for c in study.conditions if c.key == "TP_normal")
     t = fitness_terms(replay(c, find_solution(c.solution)))
     assert t.effort == pytest.approx(sum(v for k, v in t.largest if k in (
         "Wang2012", "CubedMuscleActivation", "MotorTorque")))
     assert sum(v for _, v in t.largest) == pytest.approx(t.fitness, rel=1e-9)
-    assert t.effort_share < 0.1 and t.largest[0][0] == "GRF_peak"
+    assert t.effort_share < 0.15 and t.largest[0][0] == "SeatOffTime"

@@ -33,7 +33,7 @@ def test_tp_normal_falls_within_a_second_after_its_window():
     rp = replay(cond, find_solution(cond.solution))
     p = past_window(rp)
     assert p.duration == 3.0 and p.until == 3.0 + PAST_WINDOW
-    assert p.fell and 3.5 < p.end_time < 4.0
+    assert p.fell and 3.0 < p.end_time < 4.0
     assert p.lowest_pelvis < 0.8
     # the replay itself is untouched: 3 s, standing
     assert rp.evaluation.end_time == 3.0 and not rp.evaluation.terminated_early

@@ -81,6 +81,7 @@ def test_the_shipped_solutions_report_how_their_runs_stopped():
     study = load_study("sts3d")
     states = {c.key: search_state(c.solution) for c in study.conditions}
     assert all(isinstance(s, SearchState) for s in states.values())
-    assert states["TP_normal"].generations == 96 and states["TP_normal"].stop_reason is None
+    assert states["TP_normal"].generations == 60
+    assert states["TP_normal"].stop_reason == "max_generations"
     assert states["AC_normal"].stop_reason == "max_generations"
     assert not any(s.converged for s in states.values())

@@ -54,16 +54,19 @@ class Step:
     template_std: bool = False  # its start file had the template's stds (a tool wrote it)
 
 
-#: TP_unloaded's runs from TP_normal's first run's best (TP_normal's chain goes on from them)
-_TP_UNLOADED = (
+#: TP's runs to session 26's TP_unloaded: TP_normal's first run, then the knee penalty
+_TP_UNLOADED_S26 = (
+    Step("curriculum/runs/TP_normal_run1", 100, "init/TP_normal_run1_best.par"),
     Step("curriculum/runs/TP_unloaded_run1", 75, "init/TP_unloaded_run1_best.par"),
     Step("curriculum/runs/TP_unloaded_run3", 70, "init/TP_unloaded_run3_best.par",
          {"scale": _vas(0.5)}),
     Step("curriculum/runs/TP_unloaded_run4", 76, "init/TP_unloaded_run4_best.par"),
     # searched on (session 26): run 5 on run 4's scenario, then today's from the best of its
-    # trail there (generation 31)
+    # trail there (generation 31), run 6 rerun to its generation 26
     Step("curriculum/runs/TP_unloaded_run5", 60, "init/TP_unloaded_run5_gen31_best.par"),
-    Step("results/TP_unloaded", 27, "results/TP_unloaded/best.par"))
+    Step("curriculum/runs/TP_unloaded_run6_gen26", 27, "init/TP_unloaded_run6_gen26_best.par"),
+    # session 27's cross-scores: TP_normal searched on from it (its third run)
+    Step("curriculum/runs/TP_normal_run3", 60, "init/TP_normal_run3_best.par"))
 
 #: AC_unloaded's runs: TP_unloaded's rise with the AC curriculum's arms, then the knee penalty
 _AC_UNLOADED = (
@@ -76,13 +79,12 @@ _AC_UNLOADED = (
 
 #: solution -> (root start, the steps in order; the last is the solution's own run)
 CHAINS = {
-    # TP_normal: TP_unloaded's chain, then searched on from its solution without the knee
-    # penalty (session 27: that solution scored better on TP_normal's objective than the
-    # TP_normal of the time, curriculum/runs/TP_normal_run2)
+    # TP_normal and TP_unloaded (session 27): the normal-seat and unloaded searches
+    # alternated from the other's newest best until each scored best on its own objective
+    # (TP_normal's run 2, session 25's, is curriculum/runs/TP_normal_run2)
     "TP_normal": ("init/AS_normal_stage2_best.par", (
-        Step("curriculum/runs/TP_normal_run1", 100, "init/TP_normal_run1_best.par"),
-        *_TP_UNLOADED[:-1],
-        Step("results/TP_unloaded", 27, "init/TP_unloaded_run6_gen26_best.par"),
+        *_TP_UNLOADED_S26,
+        Step("results/TP_unloaded", 60, "init/TP_unloaded_run7_best.par"),
         Step("results/TP_normal", 60, "results/TP_normal/best.par"))),
     "AS_normal": ("init/AS_normal_stage6_best.par", (
         Step("curriculum/runs/AS_normal_run1", 76, "init/AS_normal_run1_best.par",
@@ -96,7 +98,9 @@ CHAINS = {
              {"quiet_arms": True, "arm_std": 0.1}, True),
         Step("curriculum/runs/AP_normal_run1", 63, "init/AP_normal_run1_best.par"),
         Step("results/AP_normal", 299, "results/AP_normal/best.par"))),   # searched on
-    "TP_unloaded": ("init/TP_normal_run1_best.par", _TP_UNLOADED),
+    "TP_unloaded": ("init/AS_normal_stage2_best.par", (
+        *_TP_UNLOADED_S26,
+        Step("results/TP_unloaded", 60, "results/TP_unloaded/best.par"))),
     "AS_unloaded": ("init/AS_normal_run1_best.par", (
         Step("curriculum/runs/AS_unloaded_run1", 198, "init/AS_unloaded_run1_best.par"),
         Step("curriculum/runs/AS_unloaded_run2", 44, "init/AS_unloaded_run2_best.par",
