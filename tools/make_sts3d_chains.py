@@ -68,14 +68,22 @@ _TP_UNLOADED_S26 = (
     # session 27's cross-scores: TP_normal searched on from it (its third run)
     Step("curriculum/runs/TP_normal_run3", 60, "init/TP_normal_run3_best.par"))
 
-#: AC_unloaded's runs: TP_unloaded's rise with the AC curriculum's arms, then the knee penalty
-_AC_UNLOADED = (
+#: AC's runs to session 15's AC_unloaded: TP_unloaded's rise with the AC curriculum's arms,
+#: then the knee penalty, then the rise's VAS x 0.8
+_AC_UNLOADED_S15 = (
     Step("curriculum/runs/AC_normal_from_TP_unloaded_run1", 150,
          "init/AC_normal_from_TP_unloaded_run1_best.par",
          {"arms_from": "../../init/AC_normal_stand_best.par"}),
     Step("curriculum/runs/AC_unloaded_from_TP_unloaded_run1", 100,
          "init/AC_unloaded_from_TP_unloaded_run1_best.par"),
-    Step("results/AC_unloaded", 100, "results/AC_unloaded/best.par", {"scale": _vas(0.8)}))
+    Step("curriculum/runs/AC_unloaded_from_TP_unloaded_vas", 100,
+         "init/AC_unloaded_from_TP_unloaded_vas_best.par", {"scale": _vas(0.8)}))
+#: session 27's cross-scores: AC_normal (every parameter) and AC_unloaded searched in turn
+_AC_S27 = (
+    *_AC_UNLOADED_S15,
+    Step("curriculum/runs/AC_normal_all_run2", 60, "init/AC_normal_all_run2_best.par"),
+    Step("curriculum/runs/AC_unloaded_from_AC_normal_run2", 60,
+         "init/AC_unloaded_from_AC_normal_run2_best.par"))
 
 #: solution -> (root start, the steps in order; the last is the solution's own run)
 CHAINS = {
@@ -138,16 +146,16 @@ CHAINS = {
         Step("curriculum/runs/AP_low_from_TP_push_run1", 35,
              "init/AP_low_from_TP_push_best.par"),
         Step("results/AP_low", 80, "results/AP_low/best.par"))),   # peak
-    # AC from TP_unloaded's rise with the AC curriculum's arms (per-side arm parameters),
-    # AC_unloaded's chain, then searched on from its solution with every parameter free and
-    # no knee penalty (session 27: that solution scored better on AC_normal's objective than
-    # the AC_normal of the time, curriculum/runs/AC_normal_all_run1)
+    # AC_normal and AC_unloaded (session 27): from session 15's AC_unloaded, the normal-seat
+    # and unloaded searches alternated from the other's newest best until each scored best
+    # on its own objective (session 26's AC_normal is curriculum/runs/AC_normal_all_run1)
     "AC_normal": ("init/TP_unloaded_run4_best.par", (
-        *_AC_UNLOADED[:-1],
-        Step("results/AC_unloaded", 100, "init/AC_unloaded_from_TP_unloaded_vas_best.par",
-             {"scale": _vas(0.8)}),
+        *_AC_S27,
         Step("results/AC_normal", 60, "results/AC_normal/best.par"))),
-    "AC_unloaded": ("init/TP_unloaded_run4_best.par", _AC_UNLOADED),
+    "AC_unloaded": ("init/TP_unloaded_run4_best.par", (
+        *_AC_S27,
+        Step("results/AC_normal", 60, "init/AC_normal_all_run3_best.par"),
+        Step("results/AC_unloaded", 60, "results/AC_unloaded/best.par"))),
     # AS from AP_low's run 4 (a low-seat rise with no arm support; run 1 resumed twice)
     "AS_low": ("init/AP_low_from_TP_run4_best.par", (
         Step("curriculum/runs/AS_low_from_AP_run1", 247, "init/AS_low_from_AP_run1_best.par"),
