@@ -18,6 +18,11 @@ def test_cross_checks_flag_a_sibling_that_scores_better():
     unloaded = checks["TP_unloaded: best of its strategy's solutions on its objective"]
     assert normal.passed is False and "71.4" in normal.value and "95.8" in normal.value
     assert unloaded.passed is True
+    # a sibling with another controller layout is not scored: the check says so, n/a
+    nan = CrossScore("AC", "normal", "unloaded", 43.0, float("nan"),
+                     "lacks 12 of the objective's parameters")
+    (na,) = cross_checks([nan])
+    assert na.passed is None and "lacks 12" in na.value
 
 
 def test_a_solution_scores_its_own_fitness_and_low_seat_is_not_compared():

@@ -14,9 +14,13 @@ made for one seat falls from the other, which says nothing about either search.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
-__all__ = ["CrossScore", "cross_scores", "cross_checks"]
+__all__ = ["CrossScore", "cross_scores", "cross_checks", "CHECK_NAME"]
+
+#: the name of a condition's cross-score check, after "<strategy>_<condition>: "
+CHECK_NAME = "best of its strategy's solutions on its objective"
 
 
 @dataclass(frozen=True)
@@ -25,7 +29,7 @@ class CrossScore:
     objective: str        # the condition whose objective scores (its solution's scenario)
     solution: str         # the condition whose solution is scored
     own_fitness: float    # the objective's own solution's fitness
-    fitness: float        # the other solution's fitness on it
+    fitness: float        # the other solution's fitness on it (NaN: not scored, see status)
     status: str           # how the other solution's simulation ended
 
     @property
@@ -55,12 +59,14 @@ def cross_scores(replays: dict, strategies) -> list:
             names = objective.template.names
             for j in others:
                 par = ParameterSet.read_par(own[j].solution.par)
-                if any(n not in par for n in names):
-                    continue
-                ev = objective.evaluate({n: float(par[n]) for n in names})
+                missing = sum(1 for n in names if n not in par)
+                if missing:   # another controller layout: not scored, and the check says so
+                    fitness, status = math.nan, f"lacks {missing} of the objective's parameters"
+                else:
+                    ev = objective.evaluate({n: float(par[n]) for n in names})
+                    fitness, status = float(ev.fitness), str(ev.status)
                 out.append(CrossScore(s, rp.condition.condition, own[j].condition.condition,
-                                      float(rp.evaluation.fitness), float(ev.fitness),
-                                      str(ev.status)))
+                                      float(rp.evaluation.fitness), fitness, status))
     return out
 
 
@@ -72,10 +78,13 @@ def cross_checks(scores) -> list:
         by.setdefault((x.strategy, x.objective), []).append(x)
     out = []
     for (s, cond), xs in by.items():
-        value = "; ".join(f"{x.strategy}_{x.solution}'s solution {x.fitness:.4g} against its "
-                          f"own {x.own_fitness:.4g}" for x in xs)
-        out.append(Check(f"{s}_{cond}: best of its strategy's solutions on its objective",
+        value = "; ".join(f"{x.strategy}_{x.solution}'s solution "
+                          + (f"{x.fitness:.4g}" if math.isfinite(x.fitness) else x.status)
+                          + f" against its own {x.own_fitness:.4g}" for x in xs)
+        beaten = any(x.beats_own for x in xs)
+        unscored = any(not math.isfinite(x.fitness) for x in xs)
+        out.append(Check(f"{s}_{cond}: {CHECK_NAME}",
                          "no sibling condition's solution (same chair and pose) scores "
                          "better on this condition's objective",
-                         not any(x.beats_own for x in xs), value))
+                         False if beaten else (None if unscored else True), value))
     return out

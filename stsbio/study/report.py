@@ -31,7 +31,7 @@ from ..atomic import atomic_write_text
 from .acceptance import solution_checks, study_checks
 from .analysis import KINEMATICS_COLUMNS, analyze
 from .convergence import search_state
-from .cross_scores import cross_checks, cross_scores
+from .cross_scores import CHECK_NAME, cross_checks, cross_scores
 from .fitness_terms import fitness_terms
 from .replay import find_solution, replay
 from .table3 import THESIS_SOURCE, table3_frame, table3_html, table3_markdown, write_table3
@@ -116,12 +116,14 @@ def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
              "<a href='table3.md'>table3.md</a>.</p>",
              "<h2>Search: convergence and fitness terms</h2>",
              _search_html(study, searches, terms),
-             "<h2>Acceptance across conditions</h2>", _checks_html(across),
-             "<p>\"Best of its strategy's solutions\": each solution replayed under the "
-             "objective of its strategy's other conditions with the same chair and pose "
-             "(normal seat and knee unloading). A comparison between two conditions is the "
-             "conditions' only if neither's solution scores better on the other's objective "
-             "than the other's own (stsbio.study.cross_scores).</p>"]
+             "<h2>Acceptance across conditions</h2>", _checks_html(across)]
+    if any(c.name.endswith(CHECK_NAME) for c in across):
+        parts.append("<p>\"Best of its strategy's solutions\": each solution replayed under "
+                     "the objective of its strategy's other conditions with the same chair and "
+                     "pose (normal seat and knee unloading). A comparison between two "
+                     "conditions is the conditions' only if neither's solution scores better "
+                     "on the other's objective than the other's own "
+                     "(stsbio.study.cross_scores).</p>")
     if study.differences.strip():
         parts += ["<h2>Where ours differ from the thesis, and why</h2>",
                   f"<pre>{html.escape(study.differences.strip())}</pre>"]
