@@ -35,9 +35,8 @@ def test_a_solution_scores_its_own_fitness_and_low_seat_is_not_compared():
            if k in ("TP_normal", "TP_low")}
     # the low seat's chair differs: nothing to score
     assert cross_scores(rps, ["TP"]) == []
-    twin = dict(rps, TP_twin=rps["TP_normal"])
     # a copy of TP_normal under another key: scores exactly its fitness on TP_normal's objective
-    got = [x for x in cross_scores({k: twin[k] for k in ("TP_normal", "TP_twin")}, ["TP"])]
+    got = cross_scores({"TP_normal": rps["TP_normal"], "TP_twin": rps["TP_normal"]}, ["TP"])
     assert len(got) == 2
     for x in got:
         assert x.fitness == pytest.approx(x.own_fitness, rel=1e-9)
