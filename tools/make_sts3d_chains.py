@@ -22,10 +22,12 @@ curricula, TP_low's from the seat-robust ladder (TP_normal's solution lowered to
 step by step, sessions 10-11); AP_low's root is TP_low's solution, AS_low's a step of
 AP_low's chain, AC_normal's TP_unloaded's solution (with the AC curriculum's arms),
 AC_low's AC_normal's lowered down AC's seat ladder to 0.445 m.  TP_normal, AS_normal and
-AP_normal were searched on in session 25: AP_normal's and TP_unloaded's roots are
-TP_normal's first run's best (init/TP_normal_run1_best.par), AS_unloaded's AS_normal's and
+AP_normal were searched on in session 25: AP_normal's root is TP_normal's first run's best
+(init/TP_normal_run1_best.par), AS_unloaded's AS_normal's and
 AP_unloaded's AP_normal's (init/<S>_normal_run1_best.par), the starts they had, so a rerun
-starts them there, not from the rerun normal-seat solution.  AC_low's feet5 and feet6
+starts them there, not from the rerun normal-seat solution.  AC's and TP's normal-seat and
+unloaded solutions share their chains up to session 27, whose searches alternated between
+the two conditions (each from the other's newest best; the report's cross-scores).  AC_low's feet5 and feet6
 started from the search mean of the run before (tools/mean_par.py) where a rerun starts
 from that run's best.
 """
@@ -54,8 +56,9 @@ class Step:
     template_std: bool = False  # its start file had the template's stds (a tool wrote it)
 
 
-#: TP's runs to session 26's TP_unloaded: TP_normal's first run, then the knee penalty
-_TP_UNLOADED_S26 = (
+#: TP's runs before session 27's last two: TP_normal's first run, the knee penalty's runs to
+#: session 26's TP_unloaded, and TP_normal searched on from it
+_TP_S27 = (
     Step("curriculum/runs/TP_normal_run1", 100, "init/TP_normal_run1_best.par"),
     Step("curriculum/runs/TP_unloaded_run1", 75, "init/TP_unloaded_run1_best.par"),
     Step("curriculum/runs/TP_unloaded_run3", 70, "init/TP_unloaded_run3_best.par",
@@ -91,7 +94,7 @@ CHAINS = {
     # alternated from the other's newest best until each scored best on its own objective
     # (TP_normal's run 2, session 25's, is curriculum/runs/TP_normal_run2)
     "TP_normal": ("init/AS_normal_stage2_best.par", (
-        *_TP_UNLOADED_S26,
+        *_TP_S27,
         Step("results/TP_unloaded", 60, "init/TP_unloaded_run7_best.par"),
         Step("results/TP_normal", 60, "results/TP_normal/best.par"))),
     "AS_normal": ("init/AS_normal_stage6_best.par", (
@@ -107,7 +110,7 @@ CHAINS = {
         Step("curriculum/runs/AP_normal_run1", 63, "init/AP_normal_run1_best.par"),
         Step("results/AP_normal", 299, "results/AP_normal/best.par"))),   # searched on
     "TP_unloaded": ("init/AS_normal_stage2_best.par", (
-        *_TP_UNLOADED_S26,
+        *_TP_S27,
         Step("results/TP_unloaded", 60, "results/TP_unloaded/best.par"))),
     "AS_unloaded": ("init/AS_normal_run1_best.par", (
         Step("curriculum/runs/AS_unloaded_run1", 198, "init/AS_unloaded_run1_best.par"),
