@@ -38,19 +38,19 @@ class CrossScore:
 
 
 def _comparable(a, b) -> bool:
-    """Same chair and same initial pose: one solution's rise starts where the other's does."""
+    """Same model, chair and initial pose: one solution's rise starts where the other's does."""
     return all(a.sections.get(s) == b.sections.get(s) for s in ("chair", "pose", "model"))
 
 
 def cross_scores(replays: dict, strategies) -> list:
     """``replays``: ``"AC_normal"`` -> :class:`~stsbio.study.replay.Replay`.  Every ordered
-    pair of one strategy's replayed conditions with a comparable scenario is scored."""
-    from ..control import ParameterSet
-    from ..scenario import SimulationObjective, load_scenario
+    pair of one strategy's replayed conditions with a comparable scenario is scored, with
+    the scenario and parameter values each replay ran with."""
+    from ..scenario import SimulationObjective
     out = []
     for s in strategies:
         own = {k: rp for k, rp in replays.items() if rp.condition.strategy == s}
-        scen = {k: load_scenario(rp.solution.scenario) for k, rp in own.items()}
+        scen = {k: rp.setup.scenario for k, rp in own.items()}
         for k, rp in own.items():
             others = [j for j in own if j != k and _comparable(scen[k], scen[j])]
             if not others:
@@ -58,7 +58,7 @@ def cross_scores(replays: dict, strategies) -> list:
             objective = SimulationObjective(scen[k])
             names = objective.template.names
             for j in others:
-                par = ParameterSet.read_par(own[j].solution.par)
+                par = own[j].parameters
                 missing = sum(1 for n in names if n not in par)
                 if missing:   # another controller layout: not scored, and the check says so
                     fitness, status = math.nan, f"lacks {missing} of the objective's parameters"
