@@ -184,3 +184,25 @@ def test_a_stop_asked_for_ends_the_run_at_the_next_generation(tmp_path):
     res = optimize(rosenbrock, x0=np.zeros(4), std=0.5, evaluator=SerialEvaluator(),
                    out_dir=out, max_generations=6, seed=1, popsize=6, progress=False, resume=True)
     assert res.generations == 6 and len(_read_csv(out / "history.csv")) == 6
+
+
+def test_a_lost_ctrl_c_still_stops_the_run_as_an_interrupt(tmp_path):
+    """The same for SIGINT: a stop asked for as an interrupt ends the run before the next
+    generation with KeyboardInterrupt (the command line's "--resume" message), not exit 0."""
+    from stsbio.optimize.stop import check_stop, clear_stop, request_stop
+
+    def stop_at_2(g):
+        if g == 2:
+            request_stop(130, interrupt=True)
+
+    out = tmp_path / "run"
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            optimize(rosenbrock, x0=np.zeros(4), std=0.5, evaluator=SerialEvaluator(),
+                     out_dir=out, max_generations=50, seed=1, popsize=6, progress=False,
+                     on_generation=stop_at_2)
+    finally:
+        clear_stop()
+    st = json.loads((out / "status.json").read_text())
+    assert st["state"] == "interrupted" and st["generation"] == 3     # 0-2 done, 3 not begun
+    check_stop()   # cleared: nothing raised

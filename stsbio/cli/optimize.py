@@ -38,6 +38,12 @@ def _terminate(signum, frame):
     raise SystemExit(128 + signum)
 
 
+def _interrupt(signum, frame):
+    from ..optimize.stop import request_stop
+    request_stop(128 + signum, interrupt=True)   # the same, for Ctrl-C
+    raise KeyboardInterrupt
+
+
 def run(args) -> int:
     from ..scenario import load_scenario, optimize_scenario
     sc = load_scenario(args.scenario)
@@ -52,8 +58,10 @@ def run(args) -> int:
     evaluator = args.scheduler or ("serial" if args.serial else None)
     t0 = time.time()
     # SIGTERM (kill, pkill, a cluster's time limit) ends the run like Ctrl-C: the cleanup
-    # writes the newest best before the process goes (kill -9 still leaves the checkpoint)
+    # writes the newest best before the process goes (kill -9 still leaves the checkpoint);
+    # both handlers also ask for a stop, in case their exception is lost (optimize.stop)
     previous = signal.signal(signal.SIGTERM, _terminate)
+    previous_int = signal.signal(signal.SIGINT, _interrupt)
     try:
         res = optimize_scenario(sc, out, seeds, evaluator=evaluator, workers=args.workers,
                                 resume=args.resume, overwrite=args.overwrite,
@@ -65,6 +73,7 @@ def run(args) -> int:
         return 128 + signal.SIGINT
     finally:
         signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGINT, previous_int)
         from ..optimize.stop import clear_stop
         clear_stop()
     results = res.runs if hasattr(res, "runs") else [res]
