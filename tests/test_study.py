@@ -144,6 +144,13 @@ def test_figures_and_outputs_written(planar_report):
     assert summary["search"]["generations"] >= 1 and summary["search"]["converged"] in (True, False)
     terms = summary["fitness_terms"]
     assert 0 < terms["effort"] <= terms["fitness"] and 0 < terms["effort_share"] <= 1
+    # the knee load's peak and what makes it: a table on the page, a CSV, summary.json
+    assert "<h2>Knee load at its peak</h2>" in page
+    peak = summary["knee_peak"]
+    kp = pd.read_csv(out / "knee_peak.csv")
+    assert list(kp["solution"]) == [c.key for c in study.conditions if c.key in rep["analyses"]]
+    assert peak["load_bw"] == pytest.approx(rep["analyses"][key].metrics["peak_knee_load_bw"])
+    assert peak["extensor_moment_Nm"] > 0 and peak["side"] in ("r", "l")
 
 
 def test_sts3d_missing_solutions_are_listed(tmp_path):

@@ -6,6 +6,7 @@ Layout of the output folder::
     table3.csv  table3.md           Table 3, ours beside the thesis's
     acceptance.csv                  every check, per solution and across conditions
     summary.json                    per condition: solution state, metrics, checks
+    knee_peak.csv                   per solution: the knee load's peak and what makes it
     kinematics/<S>_<C>.csv          101 rows (0-100 % of the rise), degrees, Rajagopal2016 signs
     motion/<S>_<C>_frames.png       thesis Figure 2 frames;  motion/<S>_<C>.gif  animation
     opensim/<S>_<C>.osim  .mot      the model with its chair and the motion (OpenSim GUI)
@@ -21,6 +22,7 @@ import html
 import json
 import math
 import time
+from dataclasses import asdict
 from pathlib import Path
 from typing import Callable, Optional
 
@@ -33,6 +35,7 @@ from .analysis import KINEMATICS_COLUMNS, analyze
 from .convergence import search_state
 from .cross_scores import CHECK_NAME, cross_checks, cross_scores
 from .fitness_terms import fitness_terms
+from .knee_peak import knee_peak, knee_peak_frame, knee_peak_html
 from .replay import find_solution, replay
 from .table3 import THESIS_SOURCE, table3_frame, table3_html, table3_markdown, write_table3
 
@@ -99,7 +102,7 @@ pre{white-space:pre-wrap;background:#f6f6f6;padding:.6em}"""
 
 
 def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
-          terms) -> str:
+          terms, peaks) -> str:
     parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(study.title)}"
              f"</title><style>{_CSS}</style></head><body>",
              f"<h1>{html.escape(study.title)}</h1>",
@@ -124,6 +127,9 @@ def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
                      "conditions is the conditions' only if neither's solution scores better "
                      "on the other's objective than the other's own "
                      "(stsbio.study.cross_scores).</p>")
+    if peaks:
+        parts += ["<h2>Knee load at its peak</h2>", knee_peak_html(
+            peaks, {k: analyses[k].metrics["seat_off_s"] for k in peaks})]
     if study.differences.strip():
         parts += ["<h2>Where ours differ from the thesis, and why</h2>",
                   f"<pre>{html.escape(study.differences.strip())}</pre>"]
@@ -272,19 +278,24 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     # read once per solution: the Search table and summary.json show both
     searches = {k: search_state(a.replay.solution.folder) for k, a in analyses.items()}
     terms = {k: fitness_terms(a.replay) for k, a in analyses.items()}
+    peaks = {k: knee_peak(a.replay, a.events.start) for k, a in analyses.items()
+             if a.replay.evaluation.record.joint_load}
+    if peaks:
+        atomic_write_text(out / "knee_peak.csv", knee_peak_frame(peaks).to_csv(index=False))
     wall = time.perf_counter() - wall0
     summary = {c.key: {"solution": states[c.key],
                        "metrics": analyses[c.key].metrics if c.key in analyses else None,
                        "checks": {x.name: x.label for x in checks.get(c.key, [])},
                        "search": _search_json(searches.get(c.key)),
-                       "fitness_terms": _terms_json(terms.get(c.key))}
+                       "fitness_terms": _terms_json(terms.get(c.key)),
+                       "knee_peak": _finite(asdict(peaks[c.key])) if c.key in peaks else None}
                for c in study.conditions}
     atomic_write_text(out / "summary.json", json.dumps(
         {"study": study.name, "wall_time_s": wall, "conditions": summary,
          "across": {x.name: x.label for x in across}}, indent=2, default=_json) + "\n")
     atomic_write_text(out / "index.html",
                       _page(study, frame, states, checks, across, analyses, figs, wall, searches,
-                            terms))
+                            terms, peaks))
     say(f"report: {out / 'index.html'} ({wall:.0f} s)")
     return StudyReport(analyses=analyses, states=states, checks=checks, across=across,
                        table3=frame, index=out / "index.html", figures=figs)

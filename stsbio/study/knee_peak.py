@@ -1,0 +1,140 @@
+"""The knee load at its peak: when it comes, and what the knee's muscles and the body do then.
+
+A lower peak knee load needs either less co-contraction (flexors pulling against the
+extensors) or a smaller net knee moment at that instant (a slower rise, or the mass centre
+further over the feet when the seat is left).  :func:`knee_peak` measures both on a
+replayed solution, at the sample where the larger knee's load (the reaction of all forces
+on the tibia, :class:`~stsbio.measures.JointLoad`) peaks, from movement onset on:
+
+* the knee flexion (deg, Rajagopal2016 sign: flexion positive);
+* the muscles' knee moment on that side (N·m): the sum of tendon force times moment arm
+  over the extensors (``extensor_moment_Nm`` > 0) and over the flexors
+  (``flexor_moment_Nm`` <= 0), and their sum, per kg of body mass too;
+* the vasti's force (BW) and the force they would need to make the net moment alone, with
+  no flexor against them (``vasti_alone_bw`` = net moment / their moment arm, in BW);
+* where the mass centre is: its fore-aft distance ahead of the rearmost foot contact
+  sphere (the heels; m, negative behind them), and the fore-aft ground reaction force (BW,
+  negative pointing backwards: the feet braking the body's forward motion).
+
+The MCFB1 knee angle is negative in flexion, so its knee extensors have positive moment
+arms; the extensor/flexor split is by the sign of each moment arm at that pose.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["KneePeak", "knee_peak", "knee_peak_frame", "knee_peak_html", "VASTI"]
+
+#: the knee extensor group whose force :class:`KneePeak` reports (MCFB1, H1120)
+VASTI = "VAS"
+
+
+@dataclass(frozen=True)
+class KneePeak:
+    time_s: float
+    side: str                       # "r" or "l": the knee whose load peaks
+    load_bw: float
+    knee_flexion_deg: float
+    extensor_moment_Nm: float
+    flexor_moment_Nm: float
+    net_moment_Nm: float
+    net_moment_Nm_per_kg: float
+    vasti_force_bw: float
+    vasti_alone_bw: float
+    com_ahead_of_heels_m: float
+    grf_fore_aft_bw: float
+
+    def describe(self) -> str:
+        return (f"{self.load_bw:.2f} BW ({self.side}) at {self.time_s:.3f} s, knee "
+                f"{self.knee_flexion_deg:.0f} deg: muscles' knee moment {self.net_moment_Nm:.0f}"
+                f" N m ({self.extensor_moment_Nm:.0f} extensors, {self.flexor_moment_Nm:.0f}"
+                f" flexors); vasti {self.vasti_force_bw:.2f} BW ({self.vasti_alone_bw:.2f} for"
+                f" the net moment alone); mass centre {100 * self.com_ahead_of_heels_m:+.1f} cm"
+                f" ahead of the heels, fore-aft GRF {self.grf_fore_aft_bw:+.2f} BW")
+
+
+def knee_peak(rp, start_time: float = 0.0) -> KneePeak:
+    """The knee load's peak of replay ``rp`` (:class:`~stsbio.study.replay.Replay`) at or
+    after ``start_time`` (s), and the knee's muscle moments and the mass centre then."""
+    from ..measures import JointLoad
+    from ..measures.balance import foot_spheres
+    from ..paths import moment_arms
+    rec, model = rp.evaluation.record, rp.model
+    kt, kf = JointLoad(joints=("knee_r", "knee_l")).load_bw(rec)
+    after = kt >= start_time
+    if not after.any():
+        raise ValueError(f"no knee load sampled from {start_time:.3f} s on")
+    k = np.flatnonzero(after)[int(np.argmax(kf[after].max(axis=1)))]
+    side = "rl"[int(np.argmax(kf[k]))]
+    i = min(int(np.searchsorted(rec.t, kt[k] - 1e-12)), rec.t.size - 1)
+    q = np.ascontiguousarray(rec.q[i], dtype=float)
+    st = model.make_state()
+    st.q = q
+    knee = model.coordinate(f"knee_angle_{side}")
+    arms = moment_arms(model, st)[:, knee]
+    moment = arms * rec.force[i]
+    bw, names = rec.body_weight, list(model.muscle_names)
+    net = float(moment.sum())
+    vas = f"{VASTI}_{side}"
+    if vas in names and arms[names.index(vas)] > 0:
+        vf = float(rec.force[i, names.index(vas)]) / bw
+        alone = net / float(arms[names.index(vas)]) / bw
+    else:
+        vf = alone = math.nan
+    idx, loc = foot_spheres(model)
+    p, com = np.empty_like(loc), np.empty(3)
+    model._sys.station_positions(q, idx, loc, p)
+    model._sys.center_of_mass(q, com)
+    return KneePeak(
+        time_s=float(kt[k]), side=side, load_bw=float(kf[k].max()),
+        knee_flexion_deg=-math.degrees(float(q[knee])),
+        extensor_moment_Nm=float(moment[moment > 0].sum()),
+        flexor_moment_Nm=float(moment[moment < 0].sum()),
+        net_moment_Nm=net, net_moment_Nm_per_kg=net / rec.body_mass,
+        vasti_force_bw=vf, vasti_alone_bw=alone,
+        com_ahead_of_heels_m=float(com[0] - p[:, 0].min()),
+        grf_fore_aft_bw=float(rec.grf[i, 0]) / bw)
+
+
+_COLUMNS = (("load_bw", "knee load BW", "{:.2f}"), ("time_s", "at s", "{:.3f}"),
+            ("knee_flexion_deg", "knee flexion deg", "{:.0f}"),
+            ("extensor_moment_Nm", "extensors N m", "{:.0f}"),
+            ("flexor_moment_Nm", "flexors N m", "{:.0f}"),
+            ("net_moment_Nm_per_kg", "net N m/kg", "{:.2f}"),
+            ("vasti_force_bw", "vasti BW", "{:.2f}"),
+            ("vasti_alone_bw", "vasti alone BW", "{:.2f}"),
+            ("com_ahead_of_heels_m", "mass centre ahead of heels m", "{:+.3f}"),
+            ("grf_fore_aft_bw", "fore-aft GRF BW", "{:+.2f}"))
+
+
+def knee_peak_frame(peaks: dict):
+    """One row per solution key (``peaks``: key -> :class:`KneePeak`), for knee_peak.csv."""
+    import pandas as pd
+    from dataclasses import asdict
+    return pd.DataFrame([dict(solution=k, **asdict(p)) for k, p in peaks.items()])
+
+
+def knee_peak_html(peaks: dict, seat_off: dict) -> str:
+    """The report's table: per solution, its knee load peak and what makes it
+    (``seat_off``: key -> seat-off time, s, shown beside the peak's time)."""
+    import html
+    head = "".join(f"<th>{html.escape(h)}</th>" for _, h, _ in _COLUMNS)
+    rows = []
+    for k, p in peaks.items():
+        cells = [f.format(getattr(p, n)) for n, _, f in _COLUMNS]
+        so = seat_off.get(k, math.nan)
+        cells[1] += f" (seat-off {so:.3f})" if math.isfinite(so) else ""
+        rows.append(f"<tr><td>{html.escape(k)} ({p.side})</td>"
+                    + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+    return (f"<table><tr><th>solution (knee)</th>{head}</tr>{''.join(rows)}</table>"
+            "<p>At the instant the larger knee's load peaks: the muscles' moment about that "
+            "knee (tendon force times moment arm, extensors positive, flexors negative, net "
+            "per kg of body mass), the vasti's force and the force they would need to make "
+            "the net moment with no flexor pulling against them, the mass centre's distance "
+            "ahead of the rearmost foot contact sphere, and the fore-aft ground reaction force "
+            "(negative: backwards). A lower peak needs less co-contraction (vasti less above "
+            "their force alone) or a smaller net moment then (stsbio.study.knee_peak; "
+            "<a href='knee_peak.csv'>knee_peak.csv</a>).</p>")

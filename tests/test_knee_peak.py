@@ -1,0 +1,71 @@
+"""The knee load at its peak (stsbio.study.knee_peak), on the shipped TP_unloaded solution:
+the peak is the report's, it comes at seat-off, and the muscles' knee moment agrees with
+one computed from path lengths alone (moment arm = -dL/dq by central differences)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from stsbio.paths import path_lengths
+from stsbio.study import load_study
+from stsbio.study.analysis import analyze
+from stsbio.study.knee_peak import knee_peak, knee_peak_frame, knee_peak_html
+from stsbio.study.replay import find_solution, replay
+
+
+@pytest.fixture(scope="module")
+def tp_unloaded():
+    study = load_study("sts3d")
+    c = next(c for c in study.conditions if c.key == "TP_unloaded")
+    return analyze(replay(c, find_solution(c.solution)))
+
+
+def test_peak_is_the_reports_and_comes_at_seat_off(tp_unloaded):
+    a = tp_unloaded
+    kp = knee_peak(a.replay, a.events.start)
+    assert kp.load_bw == pytest.approx(a.metrics["peak_knee_load_bw"], rel=1e-12)
+    assert 0.0 <= kp.time_s - a.metrics["seat_off_s"] <= 0.1
+    assert 70 <= kp.knee_flexion_deg <= 100          # still deeply flexed: just off the seat
+    assert kp.extensor_moment_Nm > 0 > kp.flexor_moment_Nm
+    assert kp.net_moment_Nm == pytest.approx(kp.extensor_moment_Nm + kp.flexor_moment_Nm)
+    assert kp.net_moment_Nm_per_kg == pytest.approx(
+        kp.net_moment_Nm / a.replay.evaluation.record.body_mass)
+    # the flexors pull against the vasti: they carry more than the net moment needs
+    assert 0 < kp.vasti_alone_bw < kp.vasti_force_bw
+    # a window after the peak finds a later, lower one
+    later = knee_peak(a.replay, kp.time_s + 0.3)
+    assert later.time_s >= kp.time_s + 0.3 and later.load_bw < kp.load_bw
+
+
+def test_muscle_knee_moment_matches_path_length_differences(tp_unloaded):
+    """Σ F·(−∂L/∂q) at the peak's pose, with ∂L/∂q by central differences of the path
+    lengths: an independent check of the moment arms, their sign (extension positive, as
+    the MCFB1 knee is negative in flexion) and of the coordinate and sample used."""
+    a = tp_unloaded
+    rp, rec = a.replay, a.replay.evaluation.record
+    kp = knee_peak(rp, a.events.start)
+    model = rp.model
+    i = int(np.searchsorted(rec.t, kp.time_s - 1e-12))
+    knee = model.coordinate(f"knee_angle_{kp.side}")
+    h = 1e-5
+    lengths = []
+    for d in (h, -h):
+        st = model.make_state()
+        q = rec.q[i].copy()
+        q[knee] += d
+        st.q = q
+        lengths.append(path_lengths(model, st))
+    arms = -(lengths[0] - lengths[1]) / (2 * h)
+    assert float(arms @ rec.force[i]) == pytest.approx(kp.net_moment_Nm, rel=1e-4)
+    assert -math.degrees(rec.q[i, knee]) == pytest.approx(kp.knee_flexion_deg)
+
+
+def test_table_and_csv_name_every_solution(tp_unloaded):
+    kp = knee_peak(tp_unloaded.replay, tp_unloaded.events.start)
+    frame = knee_peak_frame({"TP_unloaded": kp, "twin": kp})
+    assert list(frame["solution"]) == ["TP_unloaded", "twin"]
+    assert frame.loc[0, "load_bw"] == kp.load_bw
+    page = knee_peak_html({"TP_unloaded": kp}, {"TP_unloaded": 1.131})
+    assert f"{kp.load_bw:.2f}" in page and "seat-off 1.131" in page
