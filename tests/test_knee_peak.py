@@ -69,3 +69,24 @@ def test_table_and_csv_name_every_solution(tp_unloaded):
     assert frame.loc[0, "load_bw"] == kp.load_bw
     page = knee_peak_html({"TP_unloaded": kp}, {"TP_unloaded": 1.131})
     assert f"{kp.load_bw:.2f}" in page and "seat-off 1.131" in page
+
+
+def test_ground_reaction_moment_about_the_knee_balances_the_muscles(tp_unloaded):
+    """The foot and shank are light: the moment of that foot's ground reaction force about
+    the knee (at its centre of pressure, on the floor) is about the muscles' knee moment
+    (within 15 %: the segments' weight and inertia, the ligament-like coordinate limit
+    forces).  Checks the knee centre, the centre of pressure and the moment's sign together."""
+    from stsbio.kinematics import body_transforms
+    from stsbio.study.knee_peak import _knee_centre
+    a = tp_unloaded
+    rp, rec = a.replay, a.replay.evaluation.record
+    kp = knee_peak(rp, a.events.start)
+    i = int(np.searchsorted(rec.t, kp.time_s - 1e-12))
+    st = rp.model.make_state()
+    st.q = rec.q[i]
+    knee = _knee_centre(rp.model, body_transforms(rp.model, st), kp.side)
+    f = sum(v[i] for n, v in rec.contact_detail.items() if n.startswith(f"ground_{kp.side}."))
+    floor = 0.0
+    grf_moment = kp.knee_ahead_of_cop_m * f[1] - (knee[1] - floor) * f[0]
+    assert 0.05 < kp.knee_ahead_of_cop_m < 0.3
+    assert grf_moment == pytest.approx(kp.net_moment_Nm, rel=0.15)

@@ -12,9 +12,11 @@ on the tibia, :class:`~stsbio.measures.JointLoad`) peaks, from movement onset on
   (``flexor_moment_Nm`` <= 0), and their sum, per kg of body mass too;
 * the vasti's force (BW) and the force they would need to make the net moment alone, with
   no flexor against them (``vasti_alone_bw`` = net moment / their moment arm, in BW);
-* where the mass centre is: its fore-aft distance ahead of the rearmost foot contact
-  sphere (the heels; m, negative behind them), and the fore-aft ground reaction force (BW,
-  negative pointing backwards: the feet braking the body's forward motion).
+* where the body is: the mass centre's fore-aft distance ahead of the rearmost foot
+  contact sphere (the heels; m, negative behind them), the knee joint centre's ahead of
+  that foot's centre of pressure (the spheres' centres weighted by their vertical contact
+  forces), and the fore-aft ground reaction force of both feet (BW, negative pointing
+  backwards: the feet braking the body's forward motion).
 
 The MCFB1 knee angle is negative in flexion, so its knee extensors have positive moment
 arms; the extensor/flexor split is by the sign of each moment arm at that pose.
@@ -45,6 +47,7 @@ class KneePeak:
     vasti_force_bw: float
     vasti_alone_bw: float
     com_ahead_of_heels_m: float
+    knee_ahead_of_cop_m: float
     grf_fore_aft_bw: float
 
     def describe(self) -> str:
@@ -53,7 +56,8 @@ class KneePeak:
                 f" N m ({self.extensor_moment_Nm:.0f} extensors, {self.flexor_moment_Nm:.0f}"
                 f" flexors); vasti {self.vasti_force_bw:.2f} BW ({self.vasti_alone_bw:.2f} for"
                 f" the net moment alone); mass centre {100 * self.com_ahead_of_heels_m:+.1f} cm"
-                f" ahead of the heels, fore-aft GRF {self.grf_fore_aft_bw:+.2f} BW")
+                f" ahead of the heels, knee {100 * self.knee_ahead_of_cop_m:+.1f} cm ahead of the"
+                f" centre of pressure, fore-aft GRF {self.grf_fore_aft_bw:+.2f} BW")
 
 
 def knee_peak(rp, start_time: float = 0.0) -> KneePeak:
@@ -88,6 +92,9 @@ def knee_peak(rp, start_time: float = 0.0) -> KneePeak:
     p, com = np.empty_like(loc), np.empty(3)
     model._sys.station_positions(q, idx, loc, p)
     model._sys.center_of_mass(q, com)
+    from ..kinematics import body_transforms
+    T = body_transforms(model, st)
+    knee_x = _knee_centre(model, T, side)[0]
     return KneePeak(
         time_s=float(kt[k]), side=side, load_bw=float(kf[k].max()),
         knee_flexion_deg=-math.degrees(float(q[knee])),
@@ -96,7 +103,36 @@ def knee_peak(rp, start_time: float = 0.0) -> KneePeak:
         net_moment_Nm=net, net_moment_Nm_per_kg=net / rec.body_mass,
         vasti_force_bw=vf, vasti_alone_bw=alone,
         com_ahead_of_heels_m=float(com[0] - p[:, 0].min()),
+        knee_ahead_of_cop_m=knee_x - _centre_of_pressure_x(model, T, rec, i, side),
         grf_fore_aft_bw=float(rec.grf[i, 0]) / bw)
+
+
+def _knee_centre(model, T, side: str) -> np.ndarray:
+    """Ground position of the knee joint centre (the tibia's joint frame origin; ``T``:
+    every body's ground transform, :func:`stsbio.kinematics.body_transforms`, in
+    ``model.body_names`` order)."""
+    tibia = next(j for j in model.spec.joints if j.child_body == f"tibia_{side}")
+    M = T[list(model.body_names).index(tibia.child_body)]
+    return M[:3, :3] @ np.asarray(tibia.child_offset.translation, float) + M[:3, 3]
+
+
+def _centre_of_pressure_x(model, T, rec, i: int, side: str) -> float:
+    """Fore-aft centre of pressure of foot ``side`` at sample ``i``: the centres of its
+    contact spheres in the ``ground_<side>`` contacts weighted by their vertical forces."""
+    spheres = {g.name: g for g in model.spec.contact_geometry
+               if type(g).__name__ == "ContactSphereSpec" and g.body != "ground"}
+    bodies = list(model.body_names)           # body_transforms' order
+    num = den = 0.0
+    for name, f in rec.contact_detail.items():
+        if not name.startswith(f"ground_{side}."):
+            continue
+        for g in name.split(".")[1:]:
+            if g in spheres:
+                M = T[bodies.index(spheres[g].body)]
+                x = (M[:3, :3] @ np.asarray(spheres[g].location, float) + M[:3, 3])[0]
+                num += x * f[i, 1]
+                den += f[i, 1]
+    return num / den if den > 0 else math.nan
 
 
 _COLUMNS = (("load_bw", "knee load BW", "{:.2f}"), ("time_s", "at s", "{:.3f}"),
@@ -107,6 +143,7 @@ _COLUMNS = (("load_bw", "knee load BW", "{:.2f}"), ("time_s", "at s", "{:.3f}"),
             ("vasti_force_bw", "vasti BW", "{:.2f}"),
             ("vasti_alone_bw", "vasti alone BW", "{:.2f}"),
             ("com_ahead_of_heels_m", "mass centre ahead of heels m", "{:+.3f}"),
+            ("knee_ahead_of_cop_m", "knee ahead of centre of pressure m", "{:+.3f}"),
             ("grf_fore_aft_bw", "fore-aft GRF BW", "{:+.2f}"))
 
 
@@ -134,7 +171,8 @@ def knee_peak_html(peaks: dict, seat_off: dict) -> str:
             "knee (tendon force times moment arm, extensors positive, flexors negative, net "
             "per kg of body mass), the vasti's force and the force they would need to make "
             "the net moment with no flexor pulling against them, the mass centre's distance "
-            "ahead of the rearmost foot contact sphere, and the fore-aft ground reaction force "
+            "ahead of the rearmost foot contact sphere, the knee's ahead of that foot's centre "
+            "of pressure, and the fore-aft ground reaction force "
             "(negative: backwards). A lower peak needs less co-contraction (vasti less above "
             "their force alone) or a smaller net moment then (stsbio.study.knee_peak; "
             "<a href='knee_peak.csv'>knee_peak.csv</a>).</p>")
