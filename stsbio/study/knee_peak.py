@@ -16,7 +16,10 @@ on the tibia, :class:`~stsbio.measures.JointLoad`) peaks, from movement onset on
   contact sphere (the heels; m, negative behind them), the knee joint centre's ahead of
   that foot's centre of pressure (the spheres' centres weighted by their vertical contact
   forces), and the fore-aft ground reaction force of both feet (BW, negative pointing
-  backwards: the feet braking the body's forward motion).
+  backwards: the feet braking the body's forward motion);
+* the arms' push-off force then (both arms' hand and forearm forces on the chair and the
+  legs, BW, as :func:`stsbio.study.analysis.push_off_forces`): AP's and TP's unloading
+  through the arms can only act while they push.
 
 The MCFB1 knee angle is negative in flexion, so its knee extensors have positive moment
 arms; the extensor/flexor split is by the sign of each moment arm at that pose.
@@ -49,6 +52,7 @@ class KneePeak:
     com_ahead_of_heels_m: float
     knee_ahead_of_cop_m: float
     grf_fore_aft_bw: float
+    push_off_bw: float
 
     def describe(self) -> str:
         return (f"{self.load_bw:.2f} BW ({self.side}) at {self.time_s:.3f} s, knee "
@@ -57,7 +61,8 @@ class KneePeak:
                 f" flexors); vasti {self.vasti_force_bw:.2f} BW ({self.vasti_alone_bw:.2f} for"
                 f" the net moment alone); mass centre {100 * self.com_ahead_of_heels_m:+.1f} cm"
                 f" ahead of the heels, knee {100 * self.knee_ahead_of_cop_m:+.1f} cm ahead of the"
-                f" centre of pressure, fore-aft GRF {self.grf_fore_aft_bw:+.2f} BW")
+                f" centre of pressure, fore-aft GRF {self.grf_fore_aft_bw:+.2f} BW, push-off"
+                f" {self.push_off_bw:.2f} BW")
 
 
 def knee_peak(rp, start_time: float = 0.0) -> KneePeak:
@@ -104,7 +109,13 @@ def knee_peak(rp, start_time: float = 0.0) -> KneePeak:
         vasti_force_bw=vf, vasti_alone_bw=alone,
         com_ahead_of_heels_m=float(com[0] - p[:, 0].min()),
         knee_ahead_of_cop_m=knee_x - _centre_of_pressure_x(model, T, rec, i, side),
-        grf_fore_aft_bw=float(rec.grf[i, 0]) / bw)
+        grf_fore_aft_bw=float(rec.grf[i, 0]) / bw,
+        push_off_bw=_push_off_bw(rp.evaluation.trajectory, i, bw))
+
+
+def _push_off_bw(trajectory, i: int, bw: float) -> float:
+    from .analysis import push_off_forces
+    return sum(float(np.linalg.norm(f[i])) for f in push_off_forces(trajectory).values()) / bw
 
 
 def _knee_centre(model, T, side: str) -> np.ndarray:
@@ -144,7 +155,8 @@ _COLUMNS = (("load_bw", "knee load BW", "{:.2f}"), ("time_s", "at s", "{:.3f}"),
             ("vasti_alone_bw", "vasti alone BW", "{:.2f}"),
             ("com_ahead_of_heels_m", "mass centre ahead of heels m", "{:+.3f}"),
             ("knee_ahead_of_cop_m", "knee ahead of centre of pressure m", "{:+.3f}"),
-            ("grf_fore_aft_bw", "fore-aft GRF BW", "{:+.2f}"))
+            ("grf_fore_aft_bw", "fore-aft GRF BW", "{:+.2f}"),
+            ("push_off_bw", "push-off BW", "{:.2f}"))
 
 
 def knee_peak_frame(peaks: dict):
@@ -172,7 +184,7 @@ def knee_peak_html(peaks: dict, seat_off: dict) -> str:
             "per kg of body mass), the vasti's force and the force they would need to make "
             "the net moment with no flexor pulling against them, the mass centre's distance "
             "ahead of the rearmost foot contact sphere, the knee's ahead of that foot's centre "
-            "of pressure, and the fore-aft ground reaction force "
-            "(negative: backwards). A lower peak needs less co-contraction (vasti less above "
+            "of pressure, the fore-aft ground reaction force "
+            "(negative: backwards) and the arms' push-off force. A lower peak needs less co-contraction (vasti less above "
             "their force alone) or a smaller net moment then (stsbio.study.knee_peak; "
             "<a href='knee_peak.csv'>knee_peak.csv</a>).</p>")
