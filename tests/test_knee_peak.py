@@ -76,15 +76,14 @@ def test_ground_reaction_moment_about_the_knee_balances_the_muscles(tp_unloaded)
     the knee (at its centre of pressure, on the floor) is about the muscles' knee moment
     (within 15 %: the segments' weight and inertia, the ligament-like coordinate limit
     forces).  Checks the knee centre, the centre of pressure and the moment's sign together."""
-    from stsbio.kinematics import body_transforms
-    from stsbio.study.knee_peak import _knee_centre
+    from stsbio.study.knee_peak import knee_centre
     a = tp_unloaded
     rp, rec = a.replay, a.replay.evaluation.record
     kp = knee_peak(rp, a.events.start)
     i = int(np.searchsorted(rec.t, kp.time_s - 1e-12))
     st = rp.model.make_state()
     st.q = rec.q[i]
-    knee = _knee_centre(rp.model, body_transforms(rp.model, st), kp.side)
+    knee = knee_centre(rp.model, st, kp.side)
     f = sum(v[i] for n, v in rec.contact_detail.items() if n.startswith(f"ground_{kp.side}."))
     floor = 0.0
     grf_moment = kp.knee_ahead_of_cop_m * f[1] - (knee[1] - floor) * f[0]

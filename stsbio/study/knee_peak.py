@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["KneePeak", "knee_peak", "knee_peak_frame", "knee_peak_html", "VASTI"]
+__all__ = ["KneePeak", "knee_peak", "knee_centre", "knee_peak_frame", "knee_peak_html", "VASTI"]
 
 #: the knee extensor group whose force :class:`KneePeak` reports (MCFB1, H1120)
 VASTI = "VAS"
@@ -67,9 +67,10 @@ class KneePeak:
 
 def knee_peak(rp, start_time: float = 0.0) -> KneePeak:
     """The knee load's peak of replay ``rp`` (:class:`~stsbio.study.replay.Replay`) at or
-    after ``start_time`` (s), and the knee's muscle moments and the mass centre then."""
+    after ``start_time`` (s), and the knee's muscle moments and the mass centre then.
+    The knees are the joints ``knee_r`` and ``knee_l`` (their coordinates ``knee_angle_*``)."""
+    from ..kinematics import center_of_mass
     from ..measures import JointLoad
-    from ..measures.balance import foot_spheres
     from ..paths import moment_arms
     rec, model = rp.evaluation.record, rp.model
     kt, kf = JointLoad(joints=("knee_r", "knee_l")).load_bw(rec)
@@ -79,9 +80,8 @@ def knee_peak(rp, start_time: float = 0.0) -> KneePeak:
     k = np.flatnonzero(after)[int(np.argmax(kf[after].max(axis=1)))]
     side = "rl"[int(np.argmax(kf[k]))]
     i = min(int(np.searchsorted(rec.t, kt[k] - 1e-12)), rec.t.size - 1)
-    q = np.ascontiguousarray(rec.q[i], dtype=float)
     st = model.make_state()
-    st.q = q
+    st.q = np.asarray(rec.q[i], dtype=float)
     knee = model.coordinate(f"knee_angle_{side}")
     arms = moment_arms(model, st)[:, knee]
     moment = arms * rec.force[i]
@@ -93,22 +93,17 @@ def knee_peak(rp, start_time: float = 0.0) -> KneePeak:
         alone = net / float(arms[names.index(vas)]) / bw
     else:
         vf = alone = math.nan
-    idx, loc = foot_spheres(model)
-    p, com = np.empty_like(loc), np.empty(3)
-    model._sys.station_positions(q, idx, loc, p)
-    model._sys.center_of_mass(q, com)
-    from ..kinematics import body_transforms
-    T = body_transforms(model, st)
-    knee_x = _knee_centre(model, T, side)[0]
+    heels = min(p[0] for p in _foot_spheres(model, st, "ground").values())
     return KneePeak(
         time_s=float(kt[k]), side=side, load_bw=float(kf[k].max()),
-        knee_flexion_deg=-math.degrees(float(q[knee])),
+        knee_flexion_deg=-math.degrees(float(st.q[knee])),
         extensor_moment_Nm=float(moment[moment > 0].sum()),
         flexor_moment_Nm=float(moment[moment < 0].sum()),
         net_moment_Nm=net, net_moment_Nm_per_kg=net / rec.body_mass,
         vasti_force_bw=vf, vasti_alone_bw=alone,
-        com_ahead_of_heels_m=float(com[0] - p[:, 0].min()),
-        knee_ahead_of_cop_m=knee_x - _centre_of_pressure_x(model, T, rec, i, side),
+        com_ahead_of_heels_m=float(center_of_mass(model, st)[0] - heels),
+        knee_ahead_of_cop_m=knee_centre(model, st, side)[0]
+        - _centre_of_pressure_x(model, st, rec, i, side),
         grf_fore_aft_bw=float(rec.grf[i, 0]) / bw,
         push_off_bw=_push_off_bw(rp.evaluation.trajectory, i, bw))
 
@@ -118,31 +113,44 @@ def _push_off_bw(trajectory, i: int, bw: float) -> float:
     return sum(float(np.linalg.norm(f[i])) for f in push_off_forces(trajectory).values()) / bw
 
 
-def _knee_centre(model, T, side: str) -> np.ndarray:
-    """Ground position of the knee joint centre (the tibia's joint frame origin; ``T``:
-    every body's ground transform, :func:`stsbio.kinematics.body_transforms`, in
-    ``model.body_names`` order)."""
-    tibia = next(j for j in model.spec.joints if j.child_body == f"tibia_{side}")
-    M = T[list(model.body_names).index(tibia.child_body)]
-    return M[:3, :3] @ np.asarray(tibia.child_offset.translation, float) + M[:3, 3]
+def knee_centre(model, state, side: str) -> np.ndarray:
+    """Ground position (3,) of joint ``knee_<side>``'s centre (its child frame's origin)."""
+    from ..kinematics import station_positions
+    joint = next((j for j in model.spec.joints if j.name == f"knee_{side}"), None)
+    if joint is None:
+        raise ValueError(f"the model has no joint knee_{side}")
+    return station_positions(model, state, joint.child_body,
+                             np.asarray(joint.child_offset.translation, float))[0]
 
 
-def _centre_of_pressure_x(model, T, rec, i: int, side: str) -> float:
+def _foot_spheres(model, state, prefix: str) -> dict:
+    """Ground positions of the body-fixed spheres of the contacts whose names start with
+    ``prefix`` (``ground``: both feet; ``ground_r``: the right), by sphere name."""
+    from ..kinematics import station_positions
+    from ..spec import ContactForceSpec, ContactSphereSpec
+    spheres = {g.name: g for g in model.spec.contact_geometry
+               if isinstance(g, ContactSphereSpec) and g.body != "ground"}
+    used = [g for f in model.spec.forces
+            if isinstance(f, ContactForceSpec) and f.name.startswith(prefix)
+            for g in list(f.geometry_a) + list(f.geometry_b) if g in spheres]
+    if not used:
+        raise ValueError(f"the model has no sphere in a {prefix!r} contact")
+    pos = station_positions(model, state, [spheres[g].body for g in used],
+                            [spheres[g].location for g in used])
+    return dict(zip(used, pos))
+
+
+def _centre_of_pressure_x(model, state, rec, i: int, side: str) -> float:
     """Fore-aft centre of pressure of foot ``side`` at sample ``i``: the centres of its
     contact spheres in the ``ground_<side>`` contacts weighted by their vertical forces."""
-    spheres = {g.name: g for g in model.spec.contact_geometry
-               if type(g).__name__ == "ContactSphereSpec" and g.body != "ground"}
-    bodies = list(model.body_names)           # body_transforms' order
+    pos = _foot_spheres(model, state, f"ground_{side}")
     num = den = 0.0
     for name, f in rec.contact_detail.items():
-        if not name.startswith(f"ground_{side}."):
-            continue
-        for g in name.split(".")[1:]:
-            if g in spheres:
-                M = T[bodies.index(spheres[g].body)]
-                x = (M[:3, :3] @ np.asarray(spheres[g].location, float) + M[:3, 3])[0]
-                num += x * f[i, 1]
-                den += f[i, 1]
+        if name.startswith(f"ground_{side}."):
+            for g in name.split(".")[1:]:
+                if g in pos:
+                    num += pos[g][0] * f[i, 1]
+                    den += f[i, 1]
     return num / den if den > 0 else math.nan
 
 
