@@ -23,6 +23,14 @@ on the tibia, :class:`~stsbio.measures.JointLoad`) peaks, from movement onset on
 
 The MCFB1 knee angle is negative in flexion, so its knee extensors have positive moment
 arms; the extensor/flexor split is by the sign of each moment arm at that pose.
+
+>>> from stsbio.study import load_study
+>>> from stsbio.study.analysis import analyze
+>>> from stsbio.study.replay import find_solution, replay
+>>> c = next(c for c in load_study("sts3d").conditions if c.key == "TP_unloaded")
+>>> a = analyze(replay(c, find_solution(c.solution)))           # doctest: +SKIP
+>>> print(knee_peak(a.replay, a.events.start).describe())       # doctest: +SKIP
+6.55 BW (l) at 1.180 s, knee 84 deg: muscles' knee moment 83 N m (109 extensors, -26 ...
 """
 from __future__ import annotations
 
