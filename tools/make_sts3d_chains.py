@@ -71,6 +71,10 @@ _TP_S27 = (
     # session 27's cross-scores: TP_normal searched on from it (its third run)
     Step("curriculum/runs/TP_normal_run3", 60, "init/TP_normal_run3_best.par"))
 
+#: session 27's TP_unloaded (run 7), from which TP_normal was searched on
+_TP_UNLOADED_RUN7 = Step("curriculum/runs/TP_unloaded_run7", 60,
+                         "init/TP_unloaded_run7_best.par")
+
 #: AC's runs to session 15's AC_unloaded: TP_unloaded's rise with the AC curriculum's arms,
 #: then the knee penalty, then the rise's VAS x 0.8
 _AC_UNLOADED_S15 = (
@@ -94,8 +98,7 @@ CHAINS = {
     # alternated from the other's newest best until each scored best on its own objective
     # (TP_normal's run 2, session 25's, is curriculum/runs/TP_normal_run2)
     "TP_normal": ("init/AS_normal_stage2_best.par", (
-        *_TP_S27,
-        Step("results/TP_unloaded", 60, "init/TP_unloaded_run7_best.par"),
+        *_TP_S27, _TP_UNLOADED_RUN7,
         Step("results/TP_normal", 60, "results/TP_normal/best.par"))),
     "AS_normal": ("init/AS_normal_stage6_best.par", (
         Step("curriculum/runs/AS_normal_run1", 76, "init/AS_normal_run1_best.par",
@@ -110,8 +113,11 @@ CHAINS = {
         Step("curriculum/runs/AP_normal_run1", 63, "init/AP_normal_run1_best.par"),
         Step("results/AP_normal", 299, "results/AP_normal/best.par"))),   # searched on
     "TP_unloaded": ("init/AS_normal_stage2_best.par", (
-        *_TP_S27,
-        Step("results/TP_unloaded", 60, "results/TP_unloaded/best.par"))),
+        *_TP_S27, _TP_UNLOADED_RUN7,
+        # session 28: a shaping stage (the mass centre over the feet), then the objective
+        Step("curriculum/runs/TP_unloaded_lean_over_feet_run2", 40,
+             "init/TP_unloaded_lean2_best.par"),
+        Step("results/TP_unloaded", 40, "results/TP_unloaded/best.par"))),
     "AS_unloaded": ("init/AS_normal_run1_best.par", (
         Step("curriculum/runs/AS_unloaded_run1", 198, "init/AS_unloaded_run1_best.par"),
         Step("curriculum/runs/AS_unloaded_run2", 44, "init/AS_unloaded_run2_best.par",
