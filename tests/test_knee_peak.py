@@ -11,7 +11,8 @@ import pytest
 from stsbio.paths import path_lengths
 from stsbio.study import load_study
 from stsbio.study.analysis import analyze
-from stsbio.study.knee_peak import knee_peak, knee_peak_frame, knee_peak_html
+from stsbio.study.knee_peak import (knee_peak, knee_peak_frame, knee_peak_html,
+                                    measure_knee_peaks)
 from stsbio.study.replay import find_solution, replay
 
 
@@ -69,6 +70,23 @@ def test_table_and_csv_name_every_solution(tp_unloaded):
     assert frame.loc[0, "load_bw"] == kp.load_bw
     page = knee_peak_html({"TP_unloaded": kp}, {"TP_unloaded": 1.131})
     assert f"{kp.load_bw:.2f}" in page and "seat-off 1.131" in page
+
+
+def test_a_solution_that_cannot_be_measured_is_listed_with_the_reason(tp_unloaded, monkeypatch):
+    """A solution whose peak cannot be measured (here a model without the knee joint asked
+    for) is named in the table with the reason and left out of the CSV; the report goes on."""
+    import stsbio.study.knee_peak as kp_module
+    rp = tp_unloaded.replay
+    with pytest.raises(ValueError, match="no joint knee_x"):
+        kp_module.knee_centre(rp.model, rp.model.make_state(), "x")
+
+    def no_knee(rp, start_time=0.0):
+        return kp_module.knee_centre(rp.model, rp.model.make_state(), "x")
+    monkeypatch.setattr(kp_module, "knee_peak", no_knee)
+    peaks = measure_knee_peaks({"TP_unloaded": tp_unloaded})
+    assert peaks == {"TP_unloaded": "ValueError: the model has no joint knee_x"}
+    assert "not measured: ValueError: the model has no joint knee_x" in knee_peak_html(peaks, {})
+    assert knee_peak_frame(peaks).empty
 
 
 def test_ground_reaction_moment_about_the_knee_balances_the_muscles(tp_unloaded):

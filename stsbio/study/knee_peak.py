@@ -39,7 +39,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["KneePeak", "knee_peak", "knee_centre", "knee_peak_frame", "knee_peak_html", "VASTI"]
+__all__ = ["KneePeak", "knee_peak", "knee_centre", "measure_knee_peaks", "knee_peak_frame",
+           "knee_peak_html", "VASTI"]
 
 #: the knee extensor group whose force :class:`KneePeak` reports (MCFB1, H1120)
 VASTI = "VAS"
@@ -176,19 +177,27 @@ _COLUMNS = (("load_bw", "knee load BW", "{:.2f}"), ("time_s", "at s", "{:.3f}"),
 
 
 def knee_peak_frame(peaks: dict):
-    """One row per solution key (``peaks``: key -> :class:`KneePeak`), for knee_peak.csv."""
+    """One row per measured solution (``peaks``: key -> :class:`KneePeak`; the reasons of
+    those not measured are skipped), for knee_peak.csv."""
     import pandas as pd
-    from dataclasses import asdict
-    return pd.DataFrame([dict(solution=k, **asdict(p)) for k, p in peaks.items()])
+    from dataclasses import asdict, fields
+    return pd.DataFrame([dict(solution=k, **asdict(p)) for k, p in peaks.items()
+                         if isinstance(p, KneePeak)],
+                        columns=["solution"] + [f.name for f in fields(KneePeak)])
 
 
 def knee_peak_html(peaks: dict, seat_off: dict) -> str:
-    """The report's table: per solution, its knee load peak and what makes it
-    (``seat_off``: key -> seat-off time, s, shown beside the peak's time)."""
+    """The report's table: per solution, its knee load peak and what makes it (``peaks``:
+    key -> :class:`KneePeak`, or the reason it could not be measured, a string;
+    ``seat_off``: key -> seat-off time, s, shown beside the peak's time)."""
     import html
     head = "".join(f"<th>{html.escape(h)}</th>" for _, h, _ in _COLUMNS)
     rows = []
     for k, p in peaks.items():
+        if isinstance(p, str):
+            rows.append(f"<tr class='missing'><td>{html.escape(k)}</td>"
+                        f"<td colspan='{len(_COLUMNS)}'>not measured: {html.escape(p)}</td></tr>")
+            continue
         cells = [f.format(getattr(p, n)) for n, _, f in _COLUMNS]
         so = seat_off.get(k, math.nan)
         cells[1] += f" (seat-off {so:.3f})" if math.isfinite(so) else ""
@@ -200,7 +209,22 @@ def knee_peak_html(peaks: dict, seat_off: dict) -> str:
             "per kg of body mass), the vasti's force and the force they would need to make "
             "the net moment with no flexor pulling against them, the mass centre's distance "
             "ahead of the rearmost foot contact sphere, the knee's ahead of that foot's centre "
-            "of pressure, the fore-aft ground reaction force "
-            "(negative: backwards) and the arms' push-off force. A lower peak needs less co-contraction (vasti less above "
+            "of pressure, the fore-aft ground reaction force (negative: backwards) and the "
+            "arms' push-off force. A lower peak needs less co-contraction (vasti less above "
             "their force alone) or a smaller net moment then (stsbio.study.knee_peak; "
             "<a href='knee_peak.csv'>knee_peak.csv</a>).</p>")
+
+
+def measure_knee_peaks(analyses: dict) -> dict:
+    """:func:`knee_peak` of every analysis whose replay sampled knee loads, from its
+    movement onset: key -> :class:`KneePeak`, or the reason it failed (a string: the
+    report shows it, it does not stop the report)."""
+    out = {}
+    for k, a in analyses.items():
+        if not a.replay.evaluation.record.joint_load:
+            continue
+        try:
+            out[k] = knee_peak(a.replay, a.events.start)
+        except (ValueError, KeyError, IndexError) as err:
+            out[k] = f"{type(err).__name__}: {err}"
+    return out

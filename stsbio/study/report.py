@@ -35,7 +35,7 @@ from .analysis import KINEMATICS_COLUMNS, analyze
 from .convergence import search_state
 from .cross_scores import CHECK_NAME, cross_checks, cross_scores
 from .fitness_terms import fitness_terms
-from .knee_peak import knee_peak, knee_peak_frame, knee_peak_html
+from .knee_peak import KneePeak, knee_peak_frame, knee_peak_html, measure_knee_peaks
 from .replay import find_solution, replay
 from .table3 import THESIS_SOURCE, table3_frame, table3_html, table3_markdown, write_table3
 
@@ -278,8 +278,7 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     # read once per solution: the Search table and summary.json show both
     searches = {k: search_state(a.replay.solution.folder) for k, a in analyses.items()}
     terms = {k: fitness_terms(a.replay) for k, a in analyses.items()}
-    peaks = {k: knee_peak(a.replay, a.events.start) for k, a in analyses.items()
-             if a.replay.evaluation.record.joint_load}
+    peaks = measure_knee_peaks(analyses)
     if peaks:
         atomic_write_text(out / "knee_peak.csv", knee_peak_frame(peaks).to_csv(index=False))
     wall = time.perf_counter() - wall0
@@ -288,7 +287,8 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
                        "checks": {x.name: x.label for x in checks.get(c.key, [])},
                        "search": _search_json(searches.get(c.key)),
                        "fitness_terms": _terms_json(terms.get(c.key)),
-                       "knee_peak": _finite(asdict(peaks[c.key])) if c.key in peaks else None}
+                       "knee_peak": _finite(asdict(peaks[c.key]))
+                       if isinstance(peaks.get(c.key), KneePeak) else peaks.get(c.key)}
                for c in study.conditions}
     atomic_write_text(out / "summary.json", json.dumps(
         {"study": study.name, "wall_time_s": wall, "conditions": summary,
