@@ -107,3 +107,17 @@ def test_ground_reaction_moment_about_the_knee_balances_the_muscles(tp_unloaded)
     grf_moment = kp.knee_ahead_of_cop_m * f[1] - (knee[1] - floor) * f[0]
     assert 0.05 < kp.knee_ahead_of_cop_m < 0.3
     assert grf_moment == pytest.approx(kp.net_moment_Nm, rel=0.15)
+
+
+def test_figure_plots_every_measured_solution(tp_unloaded, tmp_path):
+    from stsbio.study.figures import knee_peak_figure
+    kp = knee_peak(tp_unloaded.replay, tp_unloaded.events.start)
+    later = knee_peak(tp_unloaded.replay, kp.time_s + 0.3)
+    fig = knee_peak_figure({"TP_unloaded": kp, "TP_normal": later, "AC_low": later,
+                            "AS_normal": "ValueError: not measured"}, tmp_path / "k.png")
+    assert (tmp_path / "k.png").read_bytes()[:4] == b"\x89PNG"
+    left = fig.axes[0]
+    points = [ln for ln in left.lines if ln.get_linestyle() == "None" and len(ln.get_xdata())]
+    assert sorted(float(ln.get_ydata()[0]) for ln in points) == sorted(
+        [kp.load_bw, later.load_bw, later.load_bw])
+    assert any("r = " in t.get_text() for t in left.get_legend().get_texts())

@@ -145,7 +145,8 @@ def test_figures_and_outputs_written(planar_report):
     terms = summary["fitness_terms"]
     assert 0 < terms["effort"] <= terms["fitness"] and 0 < terms["effort_share"] <= 1
     # the knee load's peak and what makes it: a table on the page, a CSV, summary.json
-    assert "<h2>Knee load at its peak</h2>" in page
+    assert "<h2>Knee load at its peak</h2>" in page and "figures/knee_peak.png" in page
+    assert (out / "figures" / "knee_peak.png").read_bytes()[:4] == b"\x89PNG"
     peak = summary["knee_peak"]
     kp = pd.read_csv(out / "knee_peak.csv")
     assert list(kp["solution"]) == [c.key for c in study.conditions if c.key in rep["analyses"]]

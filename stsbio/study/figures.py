@@ -1,6 +1,7 @@
 """The report's figures: motion frames (thesis Figure 2), time-normalized curves per strategy
 (Figures 3-5 style: one panel per variable, one line per condition, ST and SO marked) and
-the Figure 7 comparison across conditions.  matplotlib's object API on Agg, saved
+the Figure 7 comparison across conditions, and the knee load's peak against what makes it
+(:mod:`.knee_peak`).  matplotlib's object API on Agg, saved
 atomically (:func:`stsbio.validation.figures.save_figure`)."""
 from __future__ import annotations
 
@@ -13,7 +14,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: F401  (Agg 
 from ..validation.figures import save_figure
 from .stick import Skeleton
 
-__all__ = ["motion_frames", "strategy_curves", "figure7", "GROUPS", "CONDITION_STYLE"]
+__all__ = ["motion_frames", "strategy_curves", "figure7", "knee_peak_figure", "GROUPS",
+           "CONDITION_STYLE"]
 
 CONDITION_STYLE = {"normal": dict(color="#d62728", linestyle="--", linewidth=1.8),
                    "low": dict(color="#1f77b4", linestyle="-", linewidth=1.4),
@@ -176,6 +178,47 @@ def figure7(analyses: dict, strategies, path, not_solutions=()) -> Figure:
     fig.supxlabel("rise (%)", fontsize=9)
     fig.suptitle("Figure 7 variables across conditions\n(right-side activations; "
                  "GRF and push-off both sides)", fontsize=9)
+    fig.tight_layout()
+    save_figure(fig, path)
+    return fig
+
+
+STRATEGY_MARKERS = {"AC": "o", "AS": "s", "AP": "^", "TP": "D"}
+
+
+def knee_peak_figure(peaks: dict, path) -> Figure:
+    """The knee load's peak of each solution (``peaks``: key ``"<S>_<condition>"`` ->
+    :class:`~stsbio.study.knee_peak.KneePeak`; others are left out) against the muscles'
+    net knee moment and against the vasti's force at that instant, one marker per strategy,
+    coloured by condition, with each panel's least-squares line and correlation."""
+    from .knee_peak import KneePeak
+    pts = [(k.split("_", 1), p) for k, p in peaks.items() if isinstance(p, KneePeak)]
+    fig = Figure(figsize=(9.0, 3.8))
+    axes = fig.subplots(1, 2, sharey=True)
+    for ax, attr, label in ((axes[0], "net_moment_Nm", "muscles' net knee moment (N m)"),
+                            (axes[1], "vasti_force_bw", "vasti force (BW)")):
+        x = np.array([getattr(p, attr) for _, p in pts], dtype=float)
+        y = np.array([p.load_bw for _, p in pts], dtype=float)
+        for ((s, cond), p), xi in zip(pts, x):
+            ax.plot(xi, p.load_bw, STRATEGY_MARKERS.get(s, "x"), linestyle="none",
+                    color=CONDITION_STYLE.get(cond, {}).get("color", "0.3"), markersize=7)
+            ax.annotate(f"{s} {cond}", (xi, p.load_bw), fontsize=6, xytext=(4, 2),
+                        textcoords="offset points")
+        ok = np.isfinite(x) & np.isfinite(y)
+        if ok.sum() >= 3 and np.ptp(x[ok]) > 0:
+            b, a = np.polyfit(x[ok], y[ok], 1)
+            xs = np.linspace(x[ok].min(), x[ok].max(), 2)
+            r = float(np.corrcoef(x[ok], y[ok])[0, 1])
+            ax.plot(xs, a + b * xs, color="0.5", linewidth=1,
+                    label=f"least squares, r = {r:.2f}")
+        for cond, style in CONDITION_STYLE.items():          # legend entries only
+            ax.plot([], [], "o", color=style["color"], label=cond)
+        ax.legend(fontsize=7, loc="upper left", frameon=False)
+        ax.set_xlabel(label, fontsize=8)
+        ax.tick_params(labelsize=7)
+    axes[0].set_ylabel("peak knee load (BW)", fontsize=8)
+    fig.suptitle("Knee load at its peak (markers: AC circle, AS square, AP triangle, "
+                 "TP diamond)", fontsize=9)
     fig.tight_layout()
     save_figure(fig, path)
     return fig

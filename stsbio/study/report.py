@@ -12,6 +12,7 @@ Layout of the output folder::
     opensim/<S>_<C>.osim  .mot      the model with its chair and the motion (OpenSim GUI)
     figures/<S>_angles.png  _activations.png  _forces.png   (Figures 3-5 style)
     figures/figure7.png             Figure 7's variables across conditions
+    figures/knee_peak.png           each solution's knee load peak against its knee moment
 
 A condition without a solution is listed as "not optimized yet"; one whose replay fails
 is listed with the error.  Neither is skipped silently, nothing is made up.
@@ -130,6 +131,8 @@ def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
     if peaks:
         parts += ["<h2>Knee load at its peak</h2>", knee_peak_html(
             peaks, {k: analyses[k].metrics["seat_off_s"] for k in peaks})]
+        if "knee_peak" in figs:
+            parts.append(_img(figs["knee_peak"], "knee load at its peak"))
     if study.differences.strip():
         parts += ["<h2>Where ours differ from the thesis, and why</h2>",
                   f"<pre>{html.escape(study.differences.strip())}</pre>"]
@@ -281,6 +284,8 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     peaks = measure_knee_peaks(analyses)
     if peaks:
         atomic_write_text(out / "knee_peak.csv", knee_peak_frame(peaks).to_csv(index=False))
+        figures.knee_peak_figure(peaks, out / "figures" / "knee_peak.png")
+        figs["knee_peak"] = "figures/knee_peak.png"
     wall = time.perf_counter() - wall0
     summary = {c.key: {"solution": states[c.key],
                        "metrics": analyses[c.key].metrics if c.key in analyses else None,
