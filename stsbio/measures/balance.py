@@ -35,7 +35,7 @@ from ..simulation.trajectory import sample_rows
 from .base import Measure, time_average
 from .record import GRAVITY, KINEMATICS_INTERVAL
 
-__all__ = ["BalanceOverFeet", "SeatOffTime", "seat_off_time", "foot_spheres"]
+__all__ = ["BalanceOverFeet", "SeatOffTime", "seat_off_time", "foot_spheres", "contact_spheres"]
 
 
 def seat_off_time(rec, threshold_bw: float = 0.01, hold: float = 0.05) -> float:
@@ -66,19 +66,24 @@ def seat_off_time(rec, threshold_bw: float = 0.01, hold: float = 0.05) -> float:
     return float("nan")
 
 
-def foot_spheres(model) -> tuple[np.ndarray, np.ndarray]:
-    """(body indices (n,), locations (n, 3)) of the spheres in the ``ground*`` contacts."""
+def contact_spheres(model, prefix: str = "ground") -> list:
+    """The body-fixed spheres (``ContactSphereSpec``, in force order) of the contact forces
+    whose names start with ``prefix`` (``ground``: both feet; ``ground_r``: the right)."""
     from ..spec import ContactForceSpec, ContactSphereSpec
     spheres = {g.name: g for g in model.spec.contact_geometry
                if isinstance(g, ContactSphereSpec) and g.body != "ground"}
-    names = []
-    for f in model.spec.forces:
-        if isinstance(f, ContactForceSpec) and f.name.startswith("ground"):
-            names += [g for g in list(f.geometry_a) + list(f.geometry_b) if g in spheres]
-    if not names:
+    return [spheres[g] for f in model.spec.forces
+            if isinstance(f, ContactForceSpec) and f.name.startswith(prefix)
+            for g in list(f.geometry_a) + list(f.geometry_b) if g in spheres]
+
+
+def foot_spheres(model) -> tuple[np.ndarray, np.ndarray]:
+    """(body indices (n,), locations (n, 3)) of the spheres in the ``ground*`` contacts."""
+    found = contact_spheres(model, "ground")
+    if not found:
         raise ValueError("BalanceOverFeet: the model has no sphere in a 'ground*' contact")
-    idx = np.array([model.body_index(spheres[n].body) for n in names], dtype=np.int32)
-    loc = np.ascontiguousarray([spheres[n].location for n in names], dtype=float)
+    idx = np.array([model.body_index(g.body) for g in found], dtype=np.int32)
+    loc = np.ascontiguousarray([g.location for g in found], dtype=float)
     return idx, loc
 
 

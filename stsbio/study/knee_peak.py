@@ -133,20 +133,15 @@ def knee_centre(model, state, side: str) -> np.ndarray:
 
 
 def _foot_spheres(model, state, prefix: str) -> dict:
-    """Ground positions of the body-fixed spheres of the contacts whose names start with
-    ``prefix`` (``ground``: both feet; ``ground_r``: the right), by sphere name."""
+    """Ground positions of the spheres of the contacts whose names start with ``prefix``
+    (:func:`stsbio.measures.balance.contact_spheres`), by sphere name."""
     from ..kinematics import station_positions
-    from ..spec import ContactForceSpec, ContactSphereSpec
-    spheres = {g.name: g for g in model.spec.contact_geometry
-               if isinstance(g, ContactSphereSpec) and g.body != "ground"}
-    used = [g for f in model.spec.forces
-            if isinstance(f, ContactForceSpec) and f.name.startswith(prefix)
-            for g in list(f.geometry_a) + list(f.geometry_b) if g in spheres]
+    from ..measures.balance import contact_spheres
+    used = contact_spheres(model, prefix)
     if not used:
         raise ValueError(f"the model has no sphere in a {prefix!r} contact")
-    pos = station_positions(model, state, [spheres[g].body for g in used],
-                            [spheres[g].location for g in used])
-    return dict(zip(used, pos))
+    pos = station_positions(model, state, [g.body for g in used], [g.location for g in used])
+    return dict(zip((g.name for g in used), pos))
 
 
 def _centre_of_pressure_x(model, state, rec, i: int, side: str) -> float:
