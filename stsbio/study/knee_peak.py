@@ -105,7 +105,7 @@ def knee_peak(rp, start_time: float = 0.0) -> KneePeak:
     heels = min(p[0] for p in _foot_spheres(model, st, "ground").values())
     return KneePeak(
         time_s=float(kt[k]), side=side, load_bw=float(kf[k].max()),
-        knee_flexion_deg=-math.degrees(float(st.q[knee])),
+        knee_flexion_deg=_flexion_deg(side, float(st.q[knee])),
         extensor_moment_Nm=float(moment[moment > 0].sum()),
         flexor_moment_Nm=float(moment[moment < 0].sum()),
         net_moment_Nm=net, net_moment_Nm_per_kg=net / rec.body_mass,
@@ -115,6 +115,12 @@ def knee_peak(rp, start_time: float = 0.0) -> KneePeak:
         - _centre_of_pressure_x(model, st, rec, i, side),
         grf_fore_aft_bw=float(rec.grf[i, 0]) / bw,
         push_off_bw=_push_off_bw(rp.evaluation.trajectory, i, bw))
+
+
+def _flexion_deg(side: str, q: float) -> float:
+    """The knee angle in Rajagopal2016's sign (flexion positive), as the report's angles."""
+    from .analysis import _NEGATED
+    return -math.degrees(q) if f"knee_angle_{side}" in _NEGATED else math.degrees(q)
 
 
 def _push_off_bw(trajectory, i: int, bw: float) -> float:
