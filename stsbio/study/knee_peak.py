@@ -102,7 +102,8 @@ def knee_peak(rp, start_time: float = 0.0) -> KneePeak:
         alone = net / float(arms[names.index(vas)]) / bw
     else:
         vf = alone = math.nan
-    heels = min(p[0] for p in _foot_spheres(model, st, "ground").values())
+    feet = _foot_spheres(model, st)
+    heels = min(p[0] for p in feet.values())
     return KneePeak(
         time_s=float(kt[k]), side=side, load_bw=float(kf[k].max()),
         knee_flexion_deg=_flexion_deg(side, float(st.q[knee])),
@@ -112,7 +113,7 @@ def knee_peak(rp, start_time: float = 0.0) -> KneePeak:
         vasti_force_bw=vf, vasti_alone_bw=alone,
         com_ahead_of_heels_m=float(center_of_mass(model, st)[0] - heels),
         knee_ahead_of_cop_m=knee_centre(model, st, side)[0]
-        - _centre_of_pressure_x(model, st, rec, i, side),
+        - _centre_of_pressure_x(feet, rec, i, side),
         grf_fore_aft_bw=float(rec.grf[i, 0]) / bw,
         push_off_bw=_push_off_bw(rp.evaluation.trajectory, i, bw))
 
@@ -138,22 +139,22 @@ def knee_centre(model, state, side: str) -> np.ndarray:
                              np.asarray(joint.child_offset.translation, float))[0]
 
 
-def _foot_spheres(model, state, prefix: str) -> dict:
-    """Ground positions of the spheres of the contacts whose names start with ``prefix``
-    (:func:`stsbio.measures.balance.contact_spheres`), by sphere name."""
+def _foot_spheres(model, state) -> dict:
+    """Ground positions of the spheres of the ``ground*`` contacts (both feet;
+    :func:`stsbio.measures.balance.contact_spheres`), by sphere name."""
     from ..kinematics import station_positions
     from ..measures.balance import contact_spheres
-    used = contact_spheres(model, prefix)
+    used = contact_spheres(model, "ground")
     if not used:
-        raise ValueError(f"the model has no sphere in a {prefix!r} contact")
+        raise ValueError("the model has no sphere in a 'ground*' contact")
     pos = station_positions(model, state, [g.body for g in used], [g.location for g in used])
     return dict(zip((g.name for g in used), pos))
 
 
-def _centre_of_pressure_x(model, state, rec, i: int, side: str) -> float:
+def _centre_of_pressure_x(pos: dict, rec, i: int, side: str) -> float:
     """Fore-aft centre of pressure of foot ``side`` at sample ``i``: the centres of its
-    contact spheres in the ``ground_<side>`` contacts weighted by their vertical forces."""
-    pos = _foot_spheres(model, state, f"ground_{side}")
+    contact spheres in the ``ground_<side>`` contacts weighted by their vertical forces
+    (``pos``: sphere name -> ground position, :func:`_foot_spheres`)."""
     num = den = 0.0
     for name, f in rec.contact_detail.items():
         if name.startswith(f"ground_{side}."):
