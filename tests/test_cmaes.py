@@ -196,3 +196,49 @@ def test_progress_bar_with_tqdm():
     p.close()
     text = buf.getvalue()
     assert "seed 2" in text and "11/50" in text and "best=1.5" in text and "hello" in text
+
+
+def test_score_start_keeps_a_start_no_candidate_beats(tmp_path):
+    # the start is the sphere's optimum: without score_start the run's best is a sample,
+    # worse than its start; with it the start is the best, generation -1, with its .par
+    kw = dict(evaluator=SERIAL, max_generations=3, progress=False, durable=False,
+              cma_stops=False)
+    plain = optimize(sphere, np.zeros(4), 0.5, **kw)
+    assert plain.best_fitness > 0 and plain.best_generation >= 0
+    calls = []
+    out = tmp_path / "run"
+    res = optimize(sphere, np.zeros(4), 0.5, score_start=True, out_dir=out,
+                   on_new_best=lambda x, f, m, g, folder: calls.append((g, f)), **kw)
+    assert res.best_fitness == 0.0 and res.best_generation == -1
+    np.testing.assert_array_equal(res.best_x, np.zeros(4))
+    assert calls == [(-1, 0.0)]
+    assert [p.name for p in out.glob("*.par")] == [par_name(-1, 0.0)] == ["start_0.par"]
+    # CMA-ES saw only its own samples: the same search as without the start
+    np.testing.assert_array_equal(res.mean, plain.mean)
+    assert res.evaluations == plain.evaluations
+    status = json.loads((out / "status.json").read_text())
+    assert status["best_generation"] == -1 and status["best_par"] == "start_0.par"
+    hist = _read_csv(out / "history.csv")
+    assert all(float(h["best_so_far"]) == 0.0 for h in hist)
+
+
+def test_score_start_is_beaten_by_a_better_candidate_and_not_rescored_on_resume(tmp_path):
+    out = tmp_path / "run"
+    kw = dict(evaluator=SERIAL, progress=False, durable=False, cma_stops=False,
+              score_start=True, out_dir=out)
+    first = optimize(sphere, np.full(4, 3.0), 1.0, max_generations=2, **kw)
+    assert first.best_fitness < sphere(np.full(4, 3.0)) and first.best_generation >= 0
+    assert (out / par_name(-1, sphere(np.full(4, 3.0)))).exists()
+    seen = []
+    res = optimize(lambda x: seen.append(1) or sphere(x), np.full(4, 3.0), 1.0,
+                   max_generations=4, resume=True, **kw)
+    assert len(seen) == first.evaluations  # two more generations, the start not again
+    assert res.best_fitness <= first.best_fitness
+
+
+def test_score_start_in_a_batch(tmp_path):
+    kw = dict(evaluator=SERIAL, max_generations=2, progress=False, durable=False,
+              cma_stops=False, score_start=True)
+    batch = run_batch(sphere, np.zeros(3), 0.5, seeds=[1, 2], out_dir=tmp_path / "b", **kw)
+    assert [r.best_generation for r in batch.runs] == [-1, -1]
+    assert all(r.best_fitness == 0.0 for r in batch.runs)

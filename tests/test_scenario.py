@@ -365,3 +365,23 @@ def test_pose_shank_back_draws_the_feet_back():
         assert back.initial_q[f"knee_angle_{s}"] < base.initial_q[f"knee_angle_{s}"]
     with pytest.raises(ScenarioError, match="shank_back_deg"):
         sc.with_changes(pose={"shank_back_deg": "far"})
+
+
+def test_cli_optimize_score_start_scores_the_scenario_start(tmp_path, short_scenario, capsys):
+    # --score-start: the start (the scenario's init) is evaluated, its .par written, and the
+    # run's best is never above it; the scenario file as run records the setting
+    from stsbio.cli import main
+    sc = load_scenario(short_scenario)
+    start = SimulationObjective(sc)
+    f0 = start.evaluate(start.template.mean[start.template.free]).fitness
+    out = tmp_path / "run"
+    assert main(["optimize", str(short_scenario), "--out", str(out), "--serial",
+                 "--max-generations", "1", "--quiet", "--score-start"]) == 0
+    from stsbio.optimize import par_name
+    assert sorted(p.name for p in out.glob("start_*.par")) == [par_name(-1, f0)]
+    best = json.loads((out / "best_measures.json").read_text())
+    assert best["fitness"] <= f0 + 1e-9
+    assert "score_start = true" in (out / "scenario.toml").read_text()
+    assert load_scenario(out / "scenario.toml")["optimizer"]["score_start"] is True
+    # left at its default, the key is not written (the shipped scenarios keep their text)
+    assert "score_start" not in sc.to_toml()

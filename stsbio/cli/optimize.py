@@ -27,6 +27,9 @@ def add_parser(sub) -> None:
                    "overrides [controller] init): warm-start from an earlier result")
     p.add_argument("--sigma", type=float, help="override [optimizer] sigma")
     p.add_argument("--popsize", type=int, help="override [optimizer] popsize")
+    p.add_argument("--score-start", action="store_true",
+                   help="also evaluate the start point: the run's best until a candidate "
+                   "beats it ([optimizer] score_start)")
     p.add_argument("--resume", action="store_true", help="continue from the checkpoints")
     p.add_argument("--overwrite", action="store_true", help="replace an existing results folder")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
@@ -53,6 +56,8 @@ def run(args) -> int:
         sc = sc.with_changes(optimizer={"sigma": args.sigma})
     if args.popsize:
         sc = sc.with_changes(optimizer={"popsize": args.popsize})
+    if args.score_start:
+        sc = sc.with_changes(optimizer={"score_start": True})
     seeds = args.seeds or list(range(1, max(1, args.runs) + 1))
     out = Path(args.out) if args.out else Path("results") / sc.name
     evaluator = args.scheduler or ("serial" if args.serial else None)

@@ -64,6 +64,10 @@ class CMAESSettings:
     penalty: float = 1e6
     cma_stops: bool = True
     cma_options: dict[str, Any] = field(default_factory=dict)
+    #: also evaluate the start point ``x0`` with generation 0 (one extra evaluation, not
+    #: told to CMA-ES): it is the run's best, generation -1, until a candidate beats it, so
+    #: a warm-started run never ends above its start (CMA-ES itself only scores samples)
+    score_start: bool = False
 
     def __post_init__(self):
         if self.popsize < 2:
@@ -144,7 +148,7 @@ class CMAES:
 
     ``x0``: initial mean; ``std``: per-parameter initial std (default 1; must be > 0);
     ``lower``/``upper``: bounds (None or +-inf for none).  ``x0`` is reflected into the
-    bounds if outside.
+    bounds if outside (``self.x0``: the start as searched).
     """
 
     def __init__(self, x0, std=None, lower=None, upper=None, settings: CMAESSettings | None = None):
@@ -163,7 +167,7 @@ class CMAES:
         if np.any(self.lower > self.upper):
             raise ValueError(f"lower > upper for parameters {np.flatnonzero(self.lower > self.upper).tolist()}")
         self.has_bounds = bool(np.any(np.isfinite(self.lower) | np.isfinite(self.upper)))
-        x0 = reflect(x0, self.lower, self.upper)
+        x0 = self.x0 = reflect(x0, self.lower, self.upper)
         opts: dict[str, Any] = {
             "popsize": s.popsize, "seed": math.nan, "randn": np.random.RandomState(s.seed).randn,
             "CMA_stds": self.std.tolist(),

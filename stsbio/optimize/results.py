@@ -117,9 +117,10 @@ class CsvLog:
 
 
 def par_name(generation: int, fitness: float) -> str:
-    """``0042_12.345.par``: generation and fitness of a new best."""
+    """``0042_12.345.par``: generation and fitness of a new best; ``start_12.345.par``
+    for generation -1, the scored start point (``CMAESSettings.score_start``)."""
     text = f"{fitness:.3f}" if abs(fitness) >= 1 else f"{fitness:.4g}"
-    return f"{generation:04d}_{text}.par"
+    return f"start_{text}.par" if generation < 0 else f"{generation:04d}_{text}.par"
 
 
 def format_par(names: Sequence[str], best: np.ndarray, mean: np.ndarray, std: np.ndarray) -> str:

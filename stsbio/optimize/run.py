@@ -10,6 +10,10 @@ and write a .par on a new best (and call ``on_new_best``); write the checkpoint
 atomically; then ``status.json``.  A generation whose checkpoint was not written is
 redone on resume, and the rows it had appended are cut off.
 
+With ``CMAESSettings.score_start`` the first generation of a fresh run also evaluates
+the start point (one extra candidate handed out by ``ask()``, not told to CMA-ES): it is
+the best, generation -1 (``start_<fitness>.par``), until a candidate beats it.
+
 On resume, settings that shape the search (popsize, sigma, seed, bounds handling)
 come from the checkpoint; stop settings (max_generations, min_progress, window,
 max_errors, cma_stops) are taken from the call, so a finished run can be continued
@@ -111,6 +115,7 @@ class Run:
                 self.folder.clear()
             self.folder.copy_scenario(scenario_file)
         self._pending: list[np.ndarray] | None = None
+        self._start: np.ndarray | None = None
         self._t_start = time.perf_counter()
         self.progress = ProgressReporter(self.settings.max_generations, label, progress, use_tqdm,
                                          position=progress_position)
@@ -178,13 +183,23 @@ class Run:
         from .stop import check_stop
         check_stop()
         self._pending = self.cma.ask()
-        return self._pending
+        self._start = self.cma.x0.copy() if self._scores_start() else None
+        return self._pending if self._start is None else self._pending + [self._start]
+
+    def _scores_start(self) -> bool:
+        """``score_start``, on the first generation of a fresh run only."""
+        return (self.settings.score_start and self.generation == 0 and self.resumed_from is None
+                and self.best["x"] is None)
 
     def tell(self, results: Sequence[EvalResult]) -> None:
         """Hand back the evaluated candidates of the last ``ask()`` (same order)."""
         xs, self._pending = self._pending, None
-        if xs is None or len(results) != len(xs):
+        start, self._start = self._start, None
+        if xs is None or len(results) != len(xs) + (start is not None):
             raise RuntimeError("tell() needs one result per candidate of the preceding ask()")
+        if start is not None:
+            results = list(results)
+            self._take_start(start, results.pop())
         g = self.generation
         fitness = penalize(results, self.cma.distances(), self.settings.penalty)
         self.cma.tell(fitness)
@@ -213,12 +228,8 @@ class Run:
         self.history.append(row)
         if self.folder is not None:
             self._write_files(g, row, results, ib, faults, new_best)
-        if new_best and self.on_new_best is not None:
-            try:
-                self.on_new_best(self.best["x"], self.best["fitness"], self.best["measures"], g,
-                                 self.folder.path if self.folder else None)
-            except Exception:  # noqa: BLE001 - an output hook never ends the optimization
-                log.exception("on_new_best failed at generation %d", g)
+        if new_best:
+            self._report_new_best(g)
         if self.on_generation is not None:
             try:
                 self.on_generation(g)
@@ -233,6 +244,30 @@ class Run:
             self.progress.message(f"stopped after {self.generation} generations: {self.stop_reason}; "
                                   f"best {self.best['fitness']:.6g} at generation {self.best['generation']}")
             self.progress.close()
+
+    def _take_start(self, x: np.ndarray, result: EvalResult) -> None:
+        """The scored start point: the best so far (generation -1), with its .par."""
+        if not result.ok:
+            log.warning("%sthe start point failed: %s", f"{self.label}: " if self.label else "",
+                        result.error)
+            return
+        self.best = {"x": np.array(x), "fitness": float(result.fitness), "generation": -1,
+                     "measures": dict(result.measures)}
+        if self.folder is not None:
+            path = self.folder.write_par(-1, self.best["fitness"], self.names, x, self.cma.mean,
+                                         self.cma.stds)
+            self.best["par"] = path.name
+        self.progress.message(f"start point: {self.best['fitness']:.6g}")
+        self._report_new_best(-1)
+
+    def _report_new_best(self, g: int) -> None:
+        if self.on_new_best is None:
+            return
+        try:
+            self.on_new_best(self.best["x"], self.best["fitness"], self.best["measures"], g,
+                             self.folder.path if self.folder else None)
+        except Exception:  # noqa: BLE001 - an output hook never ends the optimization
+            log.exception("on_new_best failed at generation %d", g)
 
     def _write_files(self, g, row, results, ib, faults, new_best) -> None:
         folder = self.folder

@@ -86,7 +86,7 @@ def cmaes_settings(opt: dict, seed, max_generations=None, **changes):
         dict(popsize=opt["popsize"], sigma=opt["sigma"], seed=int(seed),
              max_generations=max_generations or opt["max_generations"],
              min_progress=opt["min_progress"], min_progress_window=opt["min_progress_window"],
-             max_errors=opt["max_errors"]), **changes))
+             max_errors=opt["max_errors"], score_start=opt["score_start"]), **changes))
 
 
 def scenario_evaluator(opt: dict, evaluator=None, workers=None):

@@ -52,6 +52,8 @@ A scenario is a TOML file (or the same structure as a dict, for scripted batches
     popsize = 10
     sigma = 1.0
     max_generations = 1000
+    score_start = false              # true: the start point is scored too, the best until
+                                     # a candidate beats it (stsbio.optimize.run)
 
 Every key is checked; an unknown or mistyped key is an error that names the file and the
 key (TOML gives no line numbers for values, the key path is what locates them).
@@ -96,13 +98,13 @@ DEFAULTS: Mapping[str, Mapping[str, Any]] = {
                       "stand_height": 0.85, "finish_height": None},
     "optimizer": {"popsize": 10, "sigma": 1.0, "seed": 1, "max_generations": 1000,
                   "min_progress": 1e-4, "min_progress_window": 500, "max_errors": None,
-                  "evaluator": "process", "workers": None},
+                  "evaluator": "process", "workers": None, "score_start": False},
 }
 #: sections a file leaves out when they hold only the defaults
 OPTIONAL_SECTIONS = ("search", "robust", "seat_lowering", "final")
 #: keys a file leaves out when they hold their (empty) default: added after the shipped
 #: scenarios were written, so those files keep their text
-OPTIONAL_KEYS = ("per_side_limbs", "hold_arms", "shank_back_deg")
+OPTIONAL_KEYS = ("per_side_limbs", "hold_arms", "shank_back_deg", "score_start")
 _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": float,
           "joint_load_every": int, "record_every": int, "symmetric": bool,
           "use_init_std": bool, "init_use_best": bool, "init_std_factor": float, "init_std_offset": float,
@@ -113,7 +115,7 @@ _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": fl
           "per_side_limbs": list,
           "parameters": list,
           "arm_std": float, "quiet_arms": bool, "arms_from": str,
-          "hold_arms": bool, "offsets": dict, "to": float, "step": float, "quorum": float,
+          "hold_arms": bool, "score_start": bool, "offsets": dict, "to": float, "step": float, "quorum": float,
           "patience": int, "stand_height": float, "finish_height": float,
           "hold": bool, "hold_factor": float, "hold_margin": float,
           "hold_tolerance": float}
