@@ -164,7 +164,10 @@ CHAINS = {
     "AC_unloaded": ("init/TP_unloaded_run4_best.par", (
         *_AC_S27,
         Step("results/AC_normal", 60, "init/AC_normal_all_run3_best.par"),
-        Step("results/AC_unloaded", 60, "results/AC_unloaded/best.par"))),
+        Step("curriculum/runs/AC_unloaded_from_AC_normal_run3", 60,
+             "init/AC_unloaded_from_AC_normal_run3_best.par"),
+        # session 29: the lean (P1) and both durations searched too
+        Step("results/AC_unloaded", 100, "results/AC_unloaded/best.par"))),
     # AS from AP_low's run 4 (a low-seat rise with no arm support; run 1 resumed twice)
     "AS_low": ("init/AP_low_from_TP_run4_best.par", (
         Step("curriculum/runs/AS_low_from_AP_run1", 247, "init/AS_low_from_AP_run1_best.par"),
