@@ -174,6 +174,8 @@ def test_the_section_is_checked_when_the_scenario_loads(tmp_path):
                                                   "seat_heights = [0.445, 0.45]"))
     with pytest.raises(ScenarioError, match="seat_height"):
         load_scenario(tmp_path / "b.toml")
+    with pytest.raises(ScenarioError, match=r"does not take \[optimizer\] score_start"):
+        sc.with_changes(optimizer={"score_start": True})
 
 
 def test_a_lowering_that_starts_on_its_target_only_waits_for_a_finish(tool, tmp_path):

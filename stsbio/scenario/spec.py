@@ -348,6 +348,11 @@ def _check_seat_lowering(sections, measures, where) -> None:
         raise ScenarioError(f"{where}: [seat_lowering] expected step > 0, 0 < quorum <= 1 "
                             f"and patience >= 1, got {low['step']}, {low['quorum']}, "
                             f"{low['patience']}")
+    if sections["optimizer"]["score_start"]:
+        # each generation's count of standing candidates decides the next seat: an extra
+        # candidate, scored on the first seat only, would count in that quorum
+        raise ScenarioError(f"{where}: [seat_lowering] does not take [optimizer] score_start "
+                            "(or --score-start)")
     names = {m.get("name", m.get("type")) for m in measures}
     missing = [n for n in ("Survival", "stands_through") if n not in names]
     if missing:
