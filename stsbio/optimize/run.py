@@ -183,13 +183,10 @@ class Run:
         from .stop import check_stop
         check_stop()
         self._pending = self.cma.ask()
-        self._start = self.cma.x0.copy() if self._scores_start() else None
+        # the first generation only (a checkpoint, and so a resume, comes after it)
+        first = self.settings.score_start and self.generation == 0
+        self._start = self.cma.x0.copy() if first else None
         return self._pending if self._start is None else self._pending + [self._start]
-
-    def _scores_start(self) -> bool:
-        """``score_start``, on the first generation of a fresh run only."""
-        return (self.settings.score_start and self.generation == 0 and self.resumed_from is None
-                and self.best["x"] is None)
 
     def tell(self, results: Sequence[EvalResult]) -> None:
         """Hand back the evaluated candidates of the last ``ask()`` (same order)."""

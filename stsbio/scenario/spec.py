@@ -115,7 +115,8 @@ _TYPES = {"duration": float, "dt": float, "fall_height": float, "fall_after": fl
           "per_side_limbs": list,
           "parameters": list,
           "arm_std": float, "quiet_arms": bool, "arms_from": str,
-          "hold_arms": bool, "score_start": bool, "offsets": dict, "to": float, "step": float, "quorum": float,
+          "hold_arms": bool, "score_start": bool, "offsets": dict, "to": float, "step": float,
+          "quorum": float,
           "patience": int, "stand_height": float, "finish_height": float,
           "hold": bool, "hold_factor": float, "hold_margin": float,
           "hold_tolerance": float}
