@@ -282,8 +282,10 @@ def compile_model(spec: ModelSpec):
     The spec is deep-copied: later edits to ``spec`` do not change the model.
     Raises :class:`~stsbio.errors.ModelError` for bad input.
     """
-    from . import _shim
     from .model import Model
+    from .native import shim
+
+    _shim = shim()
 
     if not isinstance(spec, ModelSpec):
         raise TypeError(f"compile_model expects a ModelSpec, got {type(spec).__name__}")

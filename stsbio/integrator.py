@@ -125,7 +125,8 @@ class Integrator:
             raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
         if not (max_speed > 0 and max_penetration > 0 and penetration_fraction > 0):
             raise ValueError("max_speed, max_penetration and penetration_fraction must be > 0")
-        from . import _shim
+        from .native import shim
+        _shim = shim()
 
         self.model = model
         self.state = state

@@ -31,6 +31,7 @@ import numpy as np
 import pandas as pd
 
 from ..atomic import atomic_write_text
+from ..native import shim
 from .acceptance import solution_checks, study_checks
 from .analysis import KINEMATICS_COLUMNS, analyze
 from .convergence import search_state
@@ -226,6 +227,7 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
             states[c.key] = NOT_OPTIMIZED
             say(f"{c.key}: {NOT_OPTIMIZED} ({c.solution})")
             continue
+        shim()  # a missing build is one error for the whole study, not one per replay
         t0 = time.perf_counter()
         try:
             a = analyze(replay(c, sol))
