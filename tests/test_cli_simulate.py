@@ -1,4 +1,4 @@
-"""``stsbio simulate``: the Quick-start main job, files it writes, exit codes."""
+"""``stsbio simulate``: one simulation from the command line, the files it writes, exit codes."""
 from __future__ import annotations
 
 import numpy as np
