@@ -117,7 +117,9 @@ CHAINS = {
         # session 28: a shaping stage (the mass centre over the feet), then the objective
         Step("curriculum/runs/TP_unloaded_lean_over_feet_run2", 40,
              "init/TP_unloaded_lean2_best.par"),
-        Step("results/TP_unloaded", 100, "results/TP_unloaded/best.par"))),
+        Step("curriculum/runs/TP_unloaded_run8", 100, "init/TP_unloaded_run8_best.par"),
+        # session 30: the lean and the rise searched wider (population 96, the arms held)
+        Step("results/TP_unloaded", 80, "results/TP_unloaded/best.par"))),
     "AS_unloaded": ("init/AS_normal_run1_best.par", (
         Step("curriculum/runs/AS_unloaded_run1", 198, "init/AS_unloaded_run1_best.par"),
         Step("curriculum/runs/AS_unloaded_run2", 44, "init/AS_unloaded_run2_best.par",
