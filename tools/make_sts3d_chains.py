@@ -106,7 +106,9 @@ CHAINS = {
         # searched on (session 25); run 3 started from run 2's generation-199 best, the
         # best of its trail on today's AS_normal.toml (run 2's own best fell short of 0.88 m)
         Step("curriculum/runs/AS_normal_run2", 254, "init/AS_normal_run2_gen199_best.par"),
-        Step("results/AS_normal", 111, "results/AS_normal/best.par"))),
+        Step("curriculum/runs/AS_normal_run3", 111, "init/AS_normal_run3_best.par"),
+        # session 31: the lean and the rise searched wider (population 96, the arms held)
+        Step("results/AS_normal", 80, "results/AS_normal/best.par"))),
     "AP_normal": ("init/TP_normal_run1_best.par", (
         Step("curriculum/runs/AP_normal_quiet_run1", 65, "init/AP_normal_quiet_run1_best.par",
              {"quiet_arms": True, "arm_std": 0.1}, True),
