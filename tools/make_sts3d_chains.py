@@ -113,7 +113,9 @@ CHAINS = {
         Step("curriculum/runs/AP_normal_quiet_run1", 65, "init/AP_normal_quiet_run1_best.par",
              {"quiet_arms": True, "arm_std": 0.1}, True),
         Step("curriculum/runs/AP_normal_run1", 63, "init/AP_normal_run1_best.par"),
-        Step("results/AP_normal", 299, "results/AP_normal/best.par"))),   # searched on
+        Step("curriculum/runs/AP_normal_run2", 299, "init/AP_normal_run2_best.par"),  # searched on
+        # session 31: the lean and the rise searched wider (population 96, the arms held)
+        Step("results/AP_normal", 80, "results/AP_normal/best.par"))),
     "TP_unloaded": ("init/AS_normal_stage2_best.par", (
         *_TP_S27, _TP_UNLOADED_RUN7,
         # session 28: a shaping stage (the mass centre over the feet), then the objective
