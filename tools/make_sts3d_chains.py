@@ -138,8 +138,11 @@ CHAINS = {
         Step("curriculum/runs/AP_unloaded_run4", 229, "init/AP_unloaded_run4_best.par"),
         Step("curriculum/runs/AP_unloaded_stand_run1", 17, "init/AP_unloaded_stand_best.par",
              {"states": ["P3"], "std": TRUNK}, True),
-        Step("results/AP_unloaded", 26, "results/AP_unloaded/best.par",
-             {"scale": {r"^P2\.RF[.-]": 0.5}, "states": ["P2"]}, True))),
+        Step("curriculum/runs/AP_unloaded_rise_run2_gen14", 26,
+             "init/AP_unloaded_rise_run2_gen14_best.par",
+             {"scale": {r"^P2\.RF[.-]": 0.5}, "states": ["P2"]}, True),
+        # session 31: the lean and the rise searched wider (population 96, the arms held)
+        Step("results/AP_unloaded", 80, "results/AP_unloaded/best.par"))),
     "TP_low": ("init/TP_low_r4140_restand_best.par", (
         Step("curriculum/runs/TP_low_r4140_balance3_run1", 28,
              "init/TP_low_r4140_balance3_best.par", {"states": ["P3"], "std": TRUNK}, True),
