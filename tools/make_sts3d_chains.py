@@ -56,6 +56,13 @@ class Step:
     template_std: bool = False  # its start file had the template's stds (a tool wrote it)
 
 
+def _wide_search(solution: str) -> Step:
+    """The last step of four chains (sessions 30-31): the lean's and the rise's parameters
+    and both state durations searched wider (population 96, sigma 0.15, 80 generations, the
+    arms held; the ``[search]`` section is in the run's own scenario.toml)."""
+    return Step(f"results/{solution}", 80, f"results/{solution}/best.par")
+
+
 #: TP's runs before session 27's last two: TP_normal's first run, the knee penalty's runs to
 #: session 26's TP_unloaded, and TP_normal searched on from it
 _TP_S27 = (
@@ -107,23 +114,20 @@ CHAINS = {
         # best of its trail on today's AS_normal.toml (run 2's own best fell short of 0.88 m)
         Step("curriculum/runs/AS_normal_run2", 254, "init/AS_normal_run2_gen199_best.par"),
         Step("curriculum/runs/AS_normal_run3", 111, "init/AS_normal_run3_best.par"),
-        # session 31: the lean and the rise searched wider (population 96, the arms held)
-        Step("results/AS_normal", 80, "results/AS_normal/best.par"))),
+        _wide_search("AS_normal"))),   # session 31
     "AP_normal": ("init/TP_normal_run1_best.par", (
         Step("curriculum/runs/AP_normal_quiet_run1", 65, "init/AP_normal_quiet_run1_best.par",
              {"quiet_arms": True, "arm_std": 0.1}, True),
         Step("curriculum/runs/AP_normal_run1", 63, "init/AP_normal_run1_best.par"),
         Step("curriculum/runs/AP_normal_run2", 299, "init/AP_normal_run2_best.par"),  # searched on
-        # session 31: the lean and the rise searched wider (population 96, the arms held)
-        Step("results/AP_normal", 80, "results/AP_normal/best.par"))),
+        _wide_search("AP_normal"))),   # session 31
     "TP_unloaded": ("init/AS_normal_stage2_best.par", (
         *_TP_S27, _TP_UNLOADED_RUN7,
         # session 28: a shaping stage (the mass centre over the feet), then the objective
         Step("curriculum/runs/TP_unloaded_lean_over_feet_run2", 40,
              "init/TP_unloaded_lean2_best.par"),
         Step("curriculum/runs/TP_unloaded_run8", 100, "init/TP_unloaded_run8_best.par"),
-        # session 30: the lean and the rise searched wider (population 96, the arms held)
-        Step("results/TP_unloaded", 80, "results/TP_unloaded/best.par"))),
+        _wide_search("TP_unloaded"))),   # session 30
     "AS_unloaded": ("init/AS_normal_run1_best.par", (
         Step("curriculum/runs/AS_unloaded_run1", 198, "init/AS_unloaded_run1_best.par"),
         Step("curriculum/runs/AS_unloaded_run2", 44, "init/AS_unloaded_run2_best.par",
@@ -141,8 +145,7 @@ CHAINS = {
         Step("curriculum/runs/AP_unloaded_rise_run2_gen14", 26,
              "init/AP_unloaded_rise_run2_gen14_best.par",
              {"scale": {r"^P2\.RF[.-]": 0.5}, "states": ["P2"]}, True),
-        # session 31: the lean and the rise searched wider (population 96, the arms held)
-        Step("results/AP_unloaded", 80, "results/AP_unloaded/best.par"))),
+        _wide_search("AP_unloaded"))),   # session 31
     "TP_low": ("init/TP_low_r4140_restand_best.par", (
         Step("curriculum/runs/TP_low_r4140_balance3_run1", 28,
              "init/TP_low_r4140_balance3_best.par", {"states": ["P3"], "std": TRUNK}, True),
