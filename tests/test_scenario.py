@@ -46,6 +46,12 @@ def test_planar_study_scenario_loads_and_builds():
     ("name = \n", "not valid TOML"),
     ("name='x'\n[model]\nfile='H1120_planar'\n[pose]\ncoordinates_deg={knee_angle_r='bent'}"
      "\n[[measures]]\ntype='Survival'", r"\[pose\] coordinates_deg = .*expected a table"),
+    # two measures of one name: the second's score would replace the first's
+    ("name='x'\n[model]\nfile='H1120_planar'\n[[measures]]\ntype='Survival'\n"
+     "[[measures]]\ntype='PelvisHeight'\nname='Survival'",
+     r"\[\[measures\]\] #2: name 'Survival' is already measure #1's"),
+    ("name='x'\n[model]\nfile='H1120_planar'\n[[measures]]\ntype='Survival'\n"
+     "[[measures]]\ntype='Survival'", r"#2: name 'Survival' is already measure #1's"),
 ])
 def test_bad_scenarios_name_the_file_and_key(tmp_path, text, match):
     p = tmp_path / "bad.toml"

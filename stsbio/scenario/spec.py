@@ -274,11 +274,19 @@ def from_dict(raw: Mapping, where: str = "<scenario>", base_dir: Optional[Path] 
         raise ScenarioError(f"{where}: [model] file is required")
     if not isinstance(measures, list) or not measures:
         raise ScenarioError(f"{where}: at least one [[measures]] table is required")
+    first = {}   # a measure's name -> the number of the table that first used it
     for i, m in enumerate(measures):
         try:
-            make_measure(m)
+            measure = make_measure(m)
         except (TypeError, ValueError) as err:
             raise ScenarioError(f"{where}: [[measures]] #{i + 1}: {err}") from None
+        # the objective keys scores by name: a second measure of the same name would
+        # silently replace the first one's score
+        if measure.name in first:
+            raise ScenarioError(f"{where}: [[measures]] #{i + 1}: name {measure.name!r} is "
+                                f"already measure #{first[measure.name]}'s; give each "
+                                "measure its own name")
+        first[measure.name] = i + 1
     sim = sections["simulation"]
     for k in ("duration", "dt"):
         if not sim[k] > 0:
