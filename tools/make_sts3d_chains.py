@@ -57,7 +57,7 @@ class Step:
 
 
 def _wide_search(solution: str) -> Step:
-    """The last step of four chains (sessions 30-31): the lean's and the rise's parameters
+    """The last step of five chains (sessions 30-32): the lean's and the rise's parameters
     and both state durations searched wider (population 96, sigma 0.15, 80 generations, the
     arms held; the ``[search]`` section is in the run's own scenario.toml)."""
     return Step(f"results/{solution}", 80, f"results/{solution}/best.par")
@@ -132,7 +132,8 @@ CHAINS = {
         Step("curriculum/runs/AS_unloaded_run1", 198, "init/AS_unloaded_run1_best.par"),
         Step("curriculum/runs/AS_unloaded_run2", 44, "init/AS_unloaded_run2_best.par",
              {"scale": _vas(0.5)}),
-        Step("results/AS_unloaded", 41, "results/AS_unloaded/best.par"))),
+        Step("curriculum/runs/AS_unloaded_run3", 41, "init/AS_unloaded_run3_best.par"),
+        _wide_search("AS_unloaded"))),   # session 32
     "AP_unloaded": ("init/AP_normal_run1_best.par", (
         Step("curriculum/runs/AP_unloaded_run1", 28, "init/AP_unloaded_run1_best.par"),
         Step("curriculum/runs/AP_unloaded_run2", 113, "init/AP_unloaded_run2_best.par",
