@@ -187,7 +187,11 @@ CHAINS = {
         Step("curriculum/runs/AS_low_from_AP_stand_run1", 33,
              "init/AS_low_from_AP_stand_best.par"),
         Step("curriculum/runs/AS_low_from_AP_lift_run1", 60, "init/AS_low_from_AP_lift_best.par"),
-        Step("results/AS_low", 30, "results/AS_low/best.par"))),   # upright
+        Step("curriculum/runs/AS_low_from_AP_upright_run1", 30,
+             "init/AS_low_from_AP_upright_best.par"),   # upright
+        # session 32: every state's arm parameters searched, the rest held ([search] in
+        # the run's scenario.toml)
+        Step("results/AS_low", 120, "results/AS_low/best.par"))),
     # AC_normal's solution down AC's seat ladder to 0.445 m (its root), then the seat lowered
     # under one search to 0.4368 m, the feet drawn back under the seat (feet, feet3, feet4:
     # down to the study's 0.414 m), restarts there from the search's mean (feet5, feet6)
