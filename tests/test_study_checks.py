@@ -30,6 +30,17 @@ def test_a_replayed_run_that_fails_a_check_is_not_judged():
     assert plain["AS: unloading lowers the knee load"].passed is False
 
 
+def test_the_low_seat_check_says_which_rise_windows_it_compared():
+    def a(energy, start, end):
+        return SimpleNamespace(metrics={"metabolic_energy_J": energy, "peak_knee_load_bw": 6.0,
+                                        "rise_start_s": start, "rise_end_s": end})
+    got = study_checks({"AS_normal": a(1607.0, 0.21, 1.46), "AS_low": a(1396.0, 0.69, 1.54)},
+                       ("AS",))
+    low = {c.name: c for c in got}["AS: low seat costs more"]
+    assert low.passed is False
+    assert low.value == "1607 -> 1396 J (-13.1 %; over 0.21-1.46 s and 0.69-1.54 s)"
+
+
 def test_a_run_failing_any_check_is_not_a_solution_in_table3():
     from stsbio.study.report import REPLAYED, solution_state
     assert solution_state([]) == REPLAYED

@@ -205,7 +205,14 @@ def study_checks(analyses: dict, strategies, failed: Optional[dict] = None) -> l
 
     def metric(s, c, k):
         a = analyses.get(f"{s}_{c}")
-        return a.metrics[k] if a is not None and not failed.get(f"{s}_{c}") else None
+        return a.metrics.get(k) if a is not None and not failed.get(f"{s}_{c}") else None
+
+    def windows(s, *conds):
+        # the energy is Wang2012 over each rise (onset to end): say which windows compared
+        spans = [(metric(s, c, "rise_start_s"), metric(s, c, "rise_end_s")) for c in conds]
+        if any(v is None or not math.isfinite(v) for span in spans for v in span):
+            return ""
+        return "; over " + " and ".join(f"{a:.2f}-{b:.2f} s" for a, b in spans)
 
     def missing(s, *conds):
         bad = [f"{s}_{c} fails {', '.join(failed[f'{s}_{c}'])}" for c in conds
@@ -217,7 +224,8 @@ def study_checks(analyses: dict, strategies, failed: Optional[dict] = None) -> l
         out.append(Check(f"{s}: low seat costs more", "metabolic energy low > normal",
                          None if n is None or lo is None else bool(lo > n),
                          missing(s, "normal", "low") if n is None or lo is None
-                         else f"{n:.0f} -> {lo:.0f} J ({100 * (lo - n) / n:+.1f} %)"))
+                         else f"{n:.0f} -> {lo:.0f} J ({100 * (lo - n) / n:+.1f} %"
+                         f"{windows(s, 'normal', 'low')})"))
         n, u = metric(s, "normal", "peak_knee_load_bw"), metric(s, "unloaded", "peak_knee_load_bw")
         out.append(Check(f"{s}: unloading lowers the knee load",
                          f"peak knee load unloaded <= {1 - KNEE_UNLOAD:.0%} of normal",
