@@ -205,11 +205,14 @@ def study_checks(analyses: dict, strategies, failed: Optional[dict] = None) -> l
 
     def metric(s, c, k):
         a = analyses.get(f"{s}_{c}")
-        return a.metrics.get(k) if a is not None and not failed.get(f"{s}_{c}") else None
+        return a.metrics[k] if a is not None and not failed.get(f"{s}_{c}") else None
 
     def windows(s, *conds):
         # the energy is Wang2012 over each rise (onset to end): say which windows compared
-        spans = [(metric(s, c, "rise_start_s"), metric(s, c, "rise_end_s")) for c in conds]
+        # (called once both solutions are judged; an analysis without the rise's times
+        # leaves them unsaid)
+        spans = [tuple(analyses[f"{s}_{c}"].metrics.get(k)
+                       for k in ("rise_start_s", "rise_end_s")) for c in conds]
         if any(v is None or not math.isfinite(v) for span in spans for v in span):
             return ""
         return "; over " + " and ".join(f"{a:.2f}-{b:.2f} s" for a, b in spans)
