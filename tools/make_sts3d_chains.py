@@ -19,7 +19,8 @@ Not bit-identical reruns: some runs were resumed with a changed scenario (a meas
 mid-run) or stopped by hand, and the roots came from curricula that are not declared here
 (curriculum/runs/README.md): TP_normal's and AS_normal's starts from the AC and AS
 curricula, TP_low's from the seat-robust ladder (TP_normal's solution lowered to 0.414 m
-step by step, sessions 10-11); AP_low's root is TP_low's solution, AS_low's a step of
+step by step, sessions 10-11); AP_low's root is TP_low's ground2 run's best
+(init/TP_low_r4140_ground2_best.par, the TP_low it started from), AS_low's a step of
 AP_low's chain, AC_normal's TP_unloaded's solution (with the AC curriculum's arms),
 AC_low's AC_normal's lowered down AC's seat ladder to 0.445 m.  TP_normal, AS_normal and
 AP_normal were searched on in session 25: AP_normal's root is TP_normal's first run's best
@@ -157,10 +158,13 @@ CHAINS = {
              "init/TP_low_r4140_noflight_best.par", {"states": ["P2", "P3"], "std": TRUNK}, True),
         Step("curriculum/runs/TP_low_r4140_ground_run1", 172, "init/TP_low_r4140_ground_best.par",
              {"states": ["P2", "P3"], "std": TRUNK}, True),
-        Step("results/TP_low", 100, "results/TP_low/best.par"))),   # ground2
+        Step("curriculum/runs/TP_low_r4140_ground2_run1", 100,
+             "init/TP_low_r4140_ground2_best.par"),   # ground2
+        # session 32: the lean and rise searched wider (population 48, the arms held)
+        Step("results/TP_low", 50, "results/TP_low/best.par"))),
     # AP from TP_low's rise (the strategy transfer, tools/make_sts3d_scenarios.py
     # TRANSFER_STAGES); run 1 (the forearms on the thighs) was a dead end, run 2 restarted
-    "AP_low": ("results/TP_low/best.par", (
+    "AP_low": ("init/TP_low_r4140_ground2_best.par", (
         Step("curriculum/runs/AP_low_from_TP_run2", 85, "init/AP_low_from_TP_run2_best.par"),
         Step("curriculum/runs/AP_low_from_TP_run3", 47, "init/AP_low_from_TP_run3_best.par"),
         Step("curriculum/runs/AP_low_from_TP_run4", 30, "init/AP_low_from_TP_run4_best.par"),

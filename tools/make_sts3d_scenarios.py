@@ -392,9 +392,9 @@ _AC_ARM_SEARCH = {"arms_from": AC_ARMS, "arm_states": ["P1", "P2", "P3"], "arm_s
 #: per-side arms (std 0.05)
 _AC_UNLOADED_SEARCH = {"states": ["P2", "P3"], "std": TRUNK_STDS,
                        "arm_states": ["P1", "P2", "P3"], "arm_std": 0.05}
-TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
+TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../init/TP_low_r4140_ground2_best.par",
                                          {"quiet_arms": True, "arm_std": 0.1}),
-                   ("AS", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
+                   ("AS", "low", "TP"): (_LOW_SEATS, "../init/TP_low_r4140_ground2_best.par",
                                          {"arm_std": 0.1}),
                    ("AS", "low", "AP"): (_LOW_SEATS, "../init/AP_low_from_TP_run4_best.par",
                                          {"arm_std": 0.1}),
@@ -412,7 +412,7 @@ TRANSFER_STAGES = {("AP", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par
                    ("AC", "unloaded", "TP_unloaded"): (
                        None, "../init/AC_normal_from_TP_unloaded_run1_best.par",
                        _AC_UNLOADED_SEARCH),
-                   ("AC", "low", "TP"): (_LOW_SEATS, "../results/TP_low/best.par",
+                   ("AC", "low", "TP"): (_LOW_SEATS, "../init/TP_low_r4140_ground2_best.par",
                                          {"arms_from": AC_TP_ARMS, "arm_std": 0.1}),
                    ("AC", "low", "AP"): (_LOW_SEATS, "../init/AP_low_from_TP_run4_best.par",
                                          {"arms_from": "../init/AC_normal_sided_run1_best.par",
