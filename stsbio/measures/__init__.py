@@ -13,6 +13,7 @@ from .balance import BalanceOverFeet, SeatOffTime
 from .base import Measure, RangePenalty, time_average
 from .effort import CubedMuscleActivation, MotorTorque
 from .loads import ContactForce, FlightTime, GroundReactionForce, JointLoad
+from .muscle import MuscleActivationRange
 from .record import GRAVITY, MeasureInput
 from .task import DofRange, PelvisHeight, Survival
 from .wang2012 import Wang2012, muscle_mass, wang2012_rates
@@ -20,13 +21,15 @@ from .wang2012 import Wang2012, muscle_mass, wang2012_rates
 __all__ = ["Measure", "RangePenalty", "MeasureInput", "PelvisHeight", "Survival", "DofRange",
            "CubedMuscleActivation", "MotorTorque", "Wang2012", "JointLoad",
            "GroundReactionForce", "ContactForce", "FlightTime", "BalanceOverFeet", "SeatOffTime",
+           "MuscleActivationRange",
            "MEASURE_TYPES", "make_measure", "wang2012_rates", "muscle_mass", "time_average",
            "GRAVITY"]
 
 #: scenario ``type`` -> class
 MEASURE_TYPES: Mapping[str, type] = {c.kind: c for c in (
     PelvisHeight, Survival, DofRange, CubedMuscleActivation, MotorTorque, Wang2012,
-    JointLoad, GroundReactionForce, ContactForce, FlightTime, BalanceOverFeet, SeatOffTime)}
+    JointLoad, GroundReactionForce, ContactForce, FlightTime, BalanceOverFeet, SeatOffTime,
+    MuscleActivationRange)}
 
 
 def make_measure(settings: Mapping) -> Measure:
