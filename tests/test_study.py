@@ -169,6 +169,11 @@ def test_sts3d_missing_solutions_are_listed(tmp_path):
     acc = pd.read_csv(tmp_path / "out" / "acceptance.csv")
     assert (acc[acc.check == "solution"]["result"] == "FAIL").sum() == 12
     assert all(c.passed is None for c in rep["across"])
+    # each adaptation check names the note that says why ours differ (notes 5-7)
+    across = acc[acc.scope == "study"].set_index("check")["note"]
+    assert across["AS: low seat costs more"] == 5 and across["TP: unloading lowers the knee load"] == 6
+    assert across["AP: lowest knee load at the normal seat"] == 7
+    assert "<p id='note-7'><b>(7)</b> AC, not AP" in page and "<a href='#note-5'>" in page
 
 
 def test_optimize_wiring_warm_starts_and_documents(tmp_path):

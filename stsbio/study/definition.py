@@ -6,7 +6,9 @@ A study file::
     title = "MCFB1 arm strategies (thesis sections 3.3-3.6)"
     [report]
     thesis = true                      # show the thesis's Table 3 beside ours
-    differences = "why ours may differ" # free text the report prints
+    differences = "why: (1) ... (2) ..."  # free text the report prints, notes numbered
+    explains = { "low seat costs more" = 2 }  # optional: a check (part of its name) and
+                                       # the note that says why ours disagree there
     [[conditions]]
     strategy = "AC"                    # AC | AS | AP | TP
     condition = "normal"               # normal | low | unloaded
@@ -37,7 +39,7 @@ STRATEGIES = ("AC", "AS", "AP", "TP")
 CONDITIONS = ("normal", "low", "unloaded")
 _CONDITION_KEYS = {"strategy", "condition", "scenario", "solution", "thesis", "stages",
                    "final"}
-_REPORT_KEYS = {"thesis", "differences"}
+_REPORT_KEYS = {"thesis", "differences", "explains"}
 
 
 class StudyError(StsbioError, ValueError):
@@ -77,6 +79,8 @@ class Study:
     show_thesis: bool = True
     differences: str = ""
     source: Optional[Path] = None
+    #: a check's name (or part of it) -> the note of ``differences`` that explains it
+    explains: dict = field(default_factory=dict)
     strategies: list = field(default_factory=list)
 
     def __post_init__(self):
@@ -173,9 +177,12 @@ def load_study(name_or_path: Union[str, Path]) -> Study:
         raise StudyError(f"{path}: unknown top-level key(s) {unknown}; known: name, title, "
                          "report, conditions")
     report = raw.get("report", {})
-    if not isinstance(report, dict) or set(report) - _REPORT_KEYS:
+    if not isinstance(report, dict):
+        raise StudyError(f"{path}: [report] must be a table")
+    if set(report) - _REPORT_KEYS:
         raise StudyError(f"{path}: [report] unknown key(s) {sorted(set(report) - _REPORT_KEYS)}"
                          f"; known: {sorted(_REPORT_KEYS)}")
+    explains = _explains(report, path)
     items = raw.get("conditions")
     if not isinstance(items, list) or not items:
         raise StudyError(f"{path}: at least one [[conditions]] table is required")
@@ -213,4 +220,21 @@ def load_study(name_or_path: Union[str, Path]) -> Study:
             tuple(root / x for x in stages), root / final if final else None))
     return Study(str(raw.get("name", root.name)), str(raw.get("title", root.name)), root,
                  conditions, bool(report.get("thesis", True)),
-                 str(report.get("differences", "")), path)
+                 str(report.get("differences", "")), path, explains=explains)
+
+
+def _explains(report: dict, path: Path) -> dict:
+    """``[report] explains``, each note number one the ``differences`` text has."""
+    from .notes import split_notes
+    explains = report.get("explains", {})
+    if not isinstance(explains, dict) or not all(
+            isinstance(k, str) and k and isinstance(v, int) and not isinstance(v, bool)
+            for k, v in explains.items()):
+        raise StudyError(f"{path}: [report] explains = {explains!r}: expected a table of "
+                         "check name = note number")
+    have = {n for n, _ in split_notes(str(report.get("differences", "")))[1]}
+    missing = sorted({v for v in explains.values() if v not in have})
+    if missing:
+        raise StudyError(f"{path}: [report] explains: no note {missing} in differences "
+                         f"(its notes: {sorted(have) or 'none'}; numbered '(1) ', '(2) ', ...)")
+    return dict(explains)

@@ -4,7 +4,8 @@ Layout of the output folder::
 
     index.html                      the report (tables, checks, figures, notes)
     table3.csv  table3.md           Table 3, ours beside the thesis's
-    acceptance.csv                  every check, per solution and across conditions
+    acceptance.csv                  every check, per solution and across conditions (with
+                                    the note that explains a check, where one does)
     summary.json                    per condition: solution state, metrics, checks
     knee_peak.csv                   per solution: the knee load's peak and what makes it
     kinematics/<S>_<C>.csv          101 rows (0-100 % of the rise), degrees, Rajagopal2016 signs
@@ -38,6 +39,7 @@ from .convergence import search_state
 from .cross_scores import CHECK_NAME, cross_checks, cross_scores
 from .fitness_terms import fitness_terms
 from .knee_peak import KneePeak, knee_peak_frame, knee_peak_html, measure_knee_peaks
+from .notes import explaining, note_link, notes_html
 from .replay import find_solution, replay
 from .table3 import THESIS_SOURCE, table3_frame, table3_html, table3_markdown, write_table3
 
@@ -82,12 +84,21 @@ def _write_opensim(a, folder: Path) -> None:
     write_storage(folder / f"{a.key}.mot", df, name=a.key, in_degrees=True)
 
 
-def _checks_html(checks) -> str:
+def _checks_html(checks, explains=None) -> str:
+    """The checks as a table; with ``explains`` (the study's check -> note), a last column
+    names the note that says why ours disagree with the thesis there, and says so where a
+    failed check has none."""
+    def why(c):
+        note = explaining(c.name, explains)
+        if note is None:
+            return "<td>no note explains it</td>" if c.label == "FAIL" else "<td></td>"
+        return f"<td>{note_link(note)}</td>"
     rows = "".join(f"<tr class='{c.label.lower().replace('/', '')}'><td>{html.escape(c.name)}"
                    f"</td><td>{html.escape(c.requirement)}</td><td>{c.label}</td>"
-                   f"<td>{html.escape(c.value)}</td></tr>" for c in checks)
+                   f"<td>{html.escape(c.value)}</td>{why(c) if explains else ''}</tr>"
+                   for c in checks)
     return ("<table><tr><th>check</th><th>requirement</th><th>result</th><th>measured</th>"
-            f"</tr>{rows}</table>")
+            + ("<th>why (where ours differ)</th>" if explains else "") + f"</tr>{rows}</table>")
 
 
 def _img(rel: str, alt: str) -> str:
@@ -100,7 +111,7 @@ font-size:13px;vertical-align:top}th{background:#eee}.fail td{background:#fdd}
 .pass td:nth-child(3){color:#060}.na td:nth-child(3){color:#777}.missing td{color:#777}
 .info td{color:#555;font-style:italic}
 small.thesis{color:#555}img{max-width:100%;border:1px solid #ddd;margin:4px 0}
-pre{white-space:pre-wrap;background:#f6f6f6;padding:.6em}"""
+p[id^=note-]{margin:.5em 0;line-height:1.35}"""
 
 
 def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
@@ -121,7 +132,7 @@ def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
              "<a href='table3.md'>table3.md</a>.</p>",
              "<h2>Search: convergence and fitness terms</h2>",
              _search_html(study, searches, terms),
-             "<h2>Acceptance across conditions</h2>", _checks_html(across)]
+             "<h2>Acceptance across conditions</h2>", _checks_html(across, study.explains)]
     if any(c.name.endswith(CHECK_NAME) for c in across):
         parts.append("<p>\"Best of its strategy's solutions\": each solution replayed under "
                      "the objective of its strategy's other conditions with the same chair and "
@@ -135,8 +146,8 @@ def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
         if "knee_peak" in figs:
             parts.append(_img(figs["knee_peak"], "knee load at its peak"))
     if study.differences.strip():
-        parts += ["<h2>Where ours differ from the thesis, and why</h2>",
-                  f"<pre>{html.escape(study.differences.strip())}</pre>"]
+        parts += ["<h2 id='differences'>Where ours differ from the thesis, and why</h2>",
+                  notes_html(study.differences.strip())]
     diffs = _differences(frame)
     if diffs:
         parts += ["<p>Differences of more than 25 % from the thesis:</p><ul>"
@@ -273,13 +284,16 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     atomic_write_text(out / "table3.md", table3_markdown(frame))
     rows = [dict(scope=k, check=x.name, requirement=x.requirement, result=x.label,
                  measured=x.value) for k, xs in checks.items() for x in xs]
+    # across conditions, the note of the report's "where ours differ" that explains a check
     rows += [dict(scope="study", check=x.name, requirement=x.requirement, result=x.label,
-                  measured=x.value) for x in across]
+                  measured=x.value, note=explaining(x.name, study.explains)) for x in across]
     rows += [dict(scope=c.key, check="solution", requirement="a replayable solution",
                   result="FAIL", measured=states[c.key]) for c in study.conditions
              if not states[c.key].startswith(REPLAYED)]
-    atomic_write_text(out / "acceptance.csv", pd.DataFrame(
-        rows, columns=["scope", "check", "requirement", "result", "measured"]).to_csv(index=False))
+    table = pd.DataFrame(rows, columns=["scope", "check", "requirement", "result", "measured",
+                                        "note"])
+    table["note"] = table["note"].astype("Int64")
+    atomic_write_text(out / "acceptance.csv", table.to_csv(index=False))
     # read once per solution: the Search table and summary.json show both
     searches = {k: search_state(a.replay.solution.folder) for k, a in analyses.items()}
     terms = {k: fitness_terms(a.replay) for k, a in analyses.items()}
