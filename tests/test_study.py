@@ -152,6 +152,10 @@ def test_figures_and_outputs_written(planar_report):
     assert list(kp["solution"]) == [c.key for c in study.conditions if c.key in rep["analyses"]]
     assert peak["load_bw"] == pytest.approx(rep["analyses"][key].metrics["peak_knee_load_bw"])
     assert peak["extensor_moment_Nm"] > 0 and peak["side"] in ("r", "l")
+    # the reflex chatter of its activations over the rise: on the page and in summary.json
+    ch = summary["chatter"]
+    assert len(ch) == 6 and ch[0]["rms"] >= ch[-1]["rms"] >= 0
+    assert "Reflex chatter over the rise" in page and ch[0]["muscle"] in page
 
 
 def test_sts3d_missing_solutions_are_listed(tmp_path):

@@ -6,7 +6,8 @@ Layout of the output folder::
     table3.csv  table3.md           Table 3, ours beside the thesis's
     acceptance.csv                  every check, per solution and across conditions (with
                                     the note that explains a check, where one does)
-    summary.json                    per condition: solution state, metrics, checks
+    summary.json                    per condition: solution state, metrics, checks, fitness
+                                    terms, knee peak, reflex chatter (stsbio.study.chatter)
     knee_peak.csv                   per solution: the knee load's peak and what makes it
     kinematics/<S>_<C>.csv          101 rows (0-100 % of the rise), degrees, Rajagopal2016 signs
     motion/<S>_<C>_frames.png       thesis Figure 2 frames;  motion/<S>_<C>.gif  animation
@@ -35,6 +36,7 @@ from ..atomic import atomic_write_text
 from ..native import shim
 from .acceptance import solution_checks, study_checks
 from .analysis import KINEMATICS_COLUMNS, analyze
+from .chatter import CUTOFF_HZ, solution_chatter
 from .convergence import search_state
 from .cross_scores import CHECK_NAME, cross_checks, cross_scores
 from .fitness_terms import fitness_terms
@@ -46,6 +48,8 @@ from .table3 import THESIS_SOURCE, table3_frame, table3_html, table3_markdown, w
 __all__ = ["write_study_report", "StudyReport", "NOT_OPTIMIZED"]
 
 NOT_OPTIMIZED = "not optimized yet"
+#: the muscles with the most reflex chatter the report names per solution
+CHATTER_SHOWN = 6
 REPLAYED = "replayed"
 #: a replayed run is a solution only if it passes every per-solution check (it must stand,
 #: do what its strategy says, and keep its GRF and energy in range); one that does not is
@@ -115,7 +119,7 @@ p[id^=note-]{margin:.5em 0;line-height:1.35}"""
 
 
 def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
-          terms, peaks) -> str:
+          terms, peaks, chatter) -> str:
     parts = [f"<!doctype html><html><head><meta charset='utf-8'><title>{html.escape(study.title)}"
              f"</title><style>{_CSS}</style></head><body>",
              f"<h1>{html.escape(study.title)}</h1>",
@@ -172,6 +176,9 @@ def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
                      + (f", <a href='motion/{c.key}.gif'>animation</a>" if f"{c.key}.gif"
                         in figs else "") + ".</p>")
         parts.append(_checks_html(checks[c.key]))
+        parts.append(f"<p>Reflex chatter over the rise (activation above {CUTOFF_HZ:g} Hz, RMS;"
+                     " stsbio.study.chatter): " + html.escape(
+                         "; ".join(x.describe() for x in chatter[c.key])) + ".</p>")
         if f"{c.key}_frames" in figs:
             parts.append(_img(figs[f"{c.key}_frames"], f"{c.key} frames"))
     for s in study.strategies:
@@ -297,6 +304,7 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     # read once per solution: the Search table and summary.json show both
     searches = {k: search_state(a.replay.solution.folder) for k, a in analyses.items()}
     terms = {k: fitness_terms(a.replay) for k, a in analyses.items()}
+    chatter = {k: solution_chatter(a)[:CHATTER_SHOWN] for k, a in analyses.items()}
     peaks = measure_knee_peaks(analyses)
     if peaks:
         atomic_write_text(out / "knee_peak.csv", knee_peak_frame(peaks).to_csv(index=False))
@@ -308,6 +316,7 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
                        "checks": {x.name: x.label for x in checks.get(c.key, [])},
                        "search": _search_json(searches.get(c.key)),
                        "fitness_terms": _terms_json(terms.get(c.key)),
+                       "chatter": [asdict(x) for x in chatter.get(c.key, [])],
                        "knee_peak": _finite(asdict(peaks[c.key]))
                        if isinstance(peaks.get(c.key), KneePeak) else peaks.get(c.key)}
                for c in study.conditions}
@@ -316,7 +325,7 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
          "across": {x.name: x.label for x in across}}, indent=2, default=_json) + "\n")
     atomic_write_text(out / "index.html",
                       _page(study, frame, states, checks, across, analyses, figs, wall, searches,
-                            terms, peaks))
+                            terms, peaks, chatter))
     say(f"report: {out / 'index.html'} ({wall:.0f} s)")
     return StudyReport(analyses=analyses, states=states, checks=checks, across=across,
                        table3=frame, index=out / "index.html", figures=figs)
