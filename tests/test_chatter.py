@@ -25,3 +25,16 @@ def test_chatter_is_the_fast_part_its_rms_and_frequency():
     assert by["VAS_r"].mean == pytest.approx(np.mean(rise[(t >= 0.5) & (t <= 2.5)]), rel=1e-3)
     with pytest.raises(ValueError, match="samples in"):
         activation_chatter(t, acts, ["a", "b", "c"], 1.0, 1.002)
+
+
+def test_the_report_says_when_chatter_cannot_be_measured():
+    from types import SimpleNamespace as NS
+
+    from stsbio.study.report import _chatter
+    t = np.arange(0.0, 1.0, 0.001)
+    rec = NS(t=t, activation=np.full((t.size, 2), 0.2))
+    a = NS(replay=NS(evaluation=NS(record=rec), model=NS(muscle_names=("A", "B"))),
+           events=NS(start=0.5, end=0.503))
+    assert _chatter(a).startswith("not measured: chatter: 4 samples in 0.500-0.503 s")
+    a.events.end = 0.9
+    assert [c.muscle for c in _chatter(a)] == ["A", "B"]

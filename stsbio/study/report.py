@@ -176,9 +176,11 @@ def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
                      + (f", <a href='motion/{c.key}.gif'>animation</a>" if f"{c.key}.gif"
                         in figs else "") + ".</p>")
         parts.append(_checks_html(checks[c.key]))
+        ch = chatter[c.key]
         parts.append(f"<p>Reflex chatter over the rise (activation above {CUTOFF_HZ:g} Hz, RMS;"
                      " stsbio.study.chatter): " + html.escape(
-                         "; ".join(x.describe() for x in chatter[c.key])) + ".</p>")
+                         "; ".join(x.describe() for x in ch) if isinstance(ch, list) else ch)
+                     + ".</p>")
         if f"{c.key}_frames" in figs:
             parts.append(_img(figs[f"{c.key}_frames"], f"{c.key} frames"))
     for s in study.strategies:
@@ -304,7 +306,7 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     # read once per solution: the Search table and summary.json show both
     searches = {k: search_state(a.replay.solution.folder) for k, a in analyses.items()}
     terms = {k: fitness_terms(a.replay) for k, a in analyses.items()}
-    chatter = {k: solution_chatter(a)[:CHATTER_SHOWN] for k, a in analyses.items()}
+    chatter = {k: _chatter(a) for k, a in analyses.items()}
     peaks = measure_knee_peaks(analyses)
     if peaks:
         atomic_write_text(out / "knee_peak.csv", knee_peak_frame(peaks).to_csv(index=False))
@@ -316,7 +318,8 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
                        "checks": {x.name: x.label for x in checks.get(c.key, [])},
                        "search": _search_json(searches.get(c.key)),
                        "fitness_terms": _terms_json(terms.get(c.key)),
-                       "chatter": [asdict(x) for x in chatter.get(c.key, [])],
+                       "chatter": [asdict(x) for x in chatter[c.key]]
+                       if isinstance(chatter.get(c.key), list) else chatter.get(c.key),
                        "knee_peak": _finite(asdict(peaks[c.key]))
                        if isinstance(peaks.get(c.key), KneePeak) else peaks.get(c.key)}
                for c in study.conditions}
@@ -329,6 +332,15 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     say(f"report: {out / 'index.html'} ({wall:.0f} s)")
     return StudyReport(analyses=analyses, states=states, checks=checks, across=across,
                        table3=frame, index=out / "index.html", figures=figs)
+
+
+def _chatter(a):
+    """The muscles with the most chatter, or why it could not be measured (a rise too short
+    to resample leaves the rest of the report standing)."""
+    try:
+        return solution_chatter(a)[:CHATTER_SHOWN]
+    except ValueError as e:
+        return f"not measured: {e}"
 
 
 def _search_json(st) -> Optional[dict]:
