@@ -60,3 +60,16 @@ def test_every_sts3d_adaptation_check_has_its_note():
         note = explaining(name, study.explains)
         assert note is not None, name
         assert f"({note}) " in study.differences
+
+
+def test_the_log_counts_the_checks_across_and_names_each_failure_with_its_note():
+    from stsbio.study.report import _across_summary
+    checks = [Check("AS: low seat costs more", "low > normal", False, "1607 -> 1396 J"),
+              Check("AC: low seat costs more", "low > normal", True, "1669 -> 1979 J"),
+              Check("AP: lowest knee load", "AP lowest", False, "AC 6.26, AP 8.07"),
+              Check("TP: low seat costs more", "low > normal", None, "needs both solutions")]
+    assert _across_summary(checks, {"low seat costs more": 5}).splitlines() == [
+        "across conditions: 1 of 3 checks pass",
+        "  FAIL AS: low seat costs more: 1607 -> 1396 J (why: note 5)",
+        "  FAIL AP: lowest knee load: AC 6.26, AP 8.07"]
+    assert _across_summary(checks[3:], {}).startswith("across conditions: no check judged")

@@ -329,9 +329,25 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     atomic_write_text(out / "index.html",
                       _page(study, frame, states, checks, across, analyses, figs, wall, searches,
                             terms, peaks, chatter))
+    say(_across_summary(across, study.explains))
     say(f"report: {out / 'index.html'} ({wall:.0f} s)")
     return StudyReport(analyses=analyses, states=states, checks=checks, across=across,
                        table3=frame, index=out / "index.html", figures=figs)
+
+
+def _across_summary(across, explains) -> str:
+    """The log's word on the checks across conditions: how many pass, and each failure
+    with the note that explains it."""
+    judged = [x for x in across if x.passed is not None]
+    if not judged:
+        return "across conditions: no check judged (each needs its conditions' solutions)"
+    lines = [f"across conditions: {sum(x.passed for x in judged)} of {len(judged)} checks pass"]
+    for x in judged:
+        if not x.passed:
+            note = explaining(x.name, explains)
+            lines.append(f"  FAIL {x.name}: {x.value}"
+                         + (f" (why: note {note})" if note is not None else ""))
+    return "\n".join(lines)
 
 
 def _chatter(a):
