@@ -152,6 +152,12 @@ def test_figures_and_outputs_written(planar_report):
     assert list(kp["solution"]) == [c.key for c in study.conditions if c.key in rep["analyses"]]
     assert peak["load_bw"] == pytest.approx(rep["analyses"][key].metrics["peak_knee_load_bw"])
     assert peak["extensor_moment_Nm"] > 0 and peak["side"] in ("r", "l")
+    # Table 3's energy split by muscle group: it sums to Table 3's energy
+    split = summary["energy_split"]
+    assert sum(split["energy_J"].values()) == pytest.approx(
+        rep["analyses"][key].metrics["metabolic_energy_J"], rel=1e-9)
+    es = pd.read_csv(out / "energy_split.csv")
+    assert list(es["solution"]) == list(rep["analyses"]) and "Where the rise's energy goes" in page
     # the reflex chatter of its activations over the rise: on the page and in summary.json
     ch = summary["chatter"]
     assert len(ch) == 6 and ch[0]["rms"] >= ch[-1]["rms"] >= 0

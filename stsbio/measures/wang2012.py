@@ -64,22 +64,35 @@ class Wang2012(Measure):
     kind = "Wang2012"
     effort = True
 
-    def breakdown(self, rec) -> dict[str, float]:
-        """Energy (J) of each term and the total, over the window."""
+    def _rates(self, rec):
         w = self._window(rec)
-        t = rec.t[w]
         mus = rec.model.spec.muscles()
         mass = muscle_mass([mm.max_isometric_force for mm in mus],
                            [mm.optimal_fiber_length for mm in mus])
         lopt = np.array([mm.optimal_fiber_length for mm in mus])
-        rates = wang2012_rates(rec.excitation[w], rec.activation[w],
-                               rec.fiber_length[w] / lopt, rec.fiber_velocity[w],
-                               rec.force[w], mass, self.slow_twitch)
+        return rec.t[w], wang2012_rates(rec.excitation[w], rec.activation[w],
+                                        rec.fiber_length[w] / lopt, rec.fiber_velocity[w],
+                                        rec.force[w], mass, self.slow_twitch)
+
+    def _basal(self, rec, t) -> float:
+        return (BASAL_RATE * rec.body_mass * (t[-1] - t[0])
+                if self.include_basal and t.size > 1 else 0.0)
+
+    def breakdown(self, rec) -> dict[str, float]:
+        """Energy (J) of each term and the total, over the window."""
+        t, rates = self._rates(rec)
         out = {k: _integral(t, r.sum(axis=1)) for k, r in rates.items()}
-        out["basal"] = (BASAL_RATE * rec.body_mass * (t[-1] - t[0])
-                        if self.include_basal and t.size > 1 else 0.0)
+        out["basal"] = self._basal(rec, t)
         out["total"] = sum(out.values())
         return out
+
+    def per_muscle(self, rec) -> tuple:
+        """``(energies, basal)``: each muscle's energy (J, the model's muscle order; its four
+        terms summed) over the window, and the basal energy; they sum to the total."""
+        t, rates = self._rates(rec)
+        heat = sum(rates.values())
+        return (np.array([_integral(t, heat[:, j]) for j in range(heat.shape[1])]),
+                self._basal(rec, t))
 
     def value(self, rec) -> float:
         e = self.breakdown(rec)["total"]

@@ -1,0 +1,65 @@
+"""Where a rise's metabolic energy goes: Table 3's energy split by muscle group.
+
+The thesis explains its lower seat's higher cost by the gluteus maximus and the vasti
+(Figure 7: both plateau at full activation near seat-off).  Ours splits the same Wang2012
+energy (movement onset to the end of the rise, basal included) into:
+
+* the **extensors** that lift the body: VAS and GMAX;
+* the **co-contracting** group: HAM, RF and TA, which chatter through the lean
+  (:mod:`stsbio.study.chatter`) at a cost per second that hardly depends on the seat, so
+  their energy follows the rise's duration;
+* the **arms** (the thesis's upper-limb muscles, Table A3), the **other** muscles and the
+  **basal** rate.
+
+Comparing two conditions then says which part of a difference is the rise's work and which
+its length: a low-seat rise that is shorter can cost less overall while its extensors cost
+more, as the thesis found.
+
+>>> sorted(GROUPS)
+['arms', 'co-contracting', 'extensors']
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+__all__ = ["EnergySplit", "energy_split", "GROUPS", "ORDER"]
+
+#: muscle groups by name without the side suffix (MCFB1's names, thesis Tables A1-A3)
+GROUPS = {
+    "extensors": ("VAS", "GMAX"),
+    "co-contracting": ("HAM", "RF", "TA"),
+    "arms": ("CORB", "TRIL", "TRILH", "BICL", "BICB", "BRACH", "DEL1", "DEL2", "DEL3",
+             "LATD", "PECM1", "PECM2", "TERM", "SUPR"),
+}
+#: the columns of a split, in the report's order
+ORDER = ("extensors", "co-contracting", "arms", "other", "basal")
+
+
+@dataclass(frozen=True)
+class EnergySplit:
+    duration_s: float
+    energy_J: dict           # ORDER -> J; they sum to total_J
+
+    @property
+    def total_J(self) -> float:
+        return sum(self.energy_J.values())
+
+    def rate_W(self, group: str) -> float:
+        return self.energy_J[group] / self.duration_s if self.duration_s > 0 else float("nan")
+
+
+def _base(name: str) -> str:
+    return name[:-2] if name.endswith(("_r", "_l")) else name
+
+
+def energy_split(rec, start: float, stop: float) -> EnergySplit:
+    """The Wang2012 energy of a record (:class:`~stsbio.measures.MeasureInput`) over
+    ``start..stop`` (s), split by :data:`GROUPS`."""
+    from ..measures import Wang2012
+    per, basal = Wang2012(start_time=start, stop_time=stop).per_muscle(rec)
+    out = dict.fromkeys(ORDER, 0.0)
+    member = {m: g for g, ms in GROUPS.items() for m in ms}
+    for name, e in zip(rec.model.muscle_names, per):
+        out[member.get(_base(name), "other")] += float(e)
+    out["basal"] = float(basal)
+    return EnergySplit(float(min(stop, rec.duration) - start), out)
