@@ -22,7 +22,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["EnergySplit", "energy_split", "GROUPS", "ORDER"]
+import pandas as pd
+
+__all__ = ["EnergySplit", "energy_split", "energy_split_frame", "energy_split_html", "GROUPS",
+           "ORDER"]
 
 #: muscle groups by name without the side suffix (MCFB1's names, thesis Tables A1-A3)
 GROUPS = {
@@ -63,3 +66,32 @@ def energy_split(rec, start: float, stop: float) -> EnergySplit:
         out[member.get(_base(name), "other")] += float(e)
     out["basal"] = float(basal)
     return EnergySplit(float(min(stop, rec.duration) - start), out)
+
+
+def energy_split_frame(splits: dict) -> pd.DataFrame:
+    """One row per solution (``splits``: key -> :class:`EnergySplit`), J and W."""
+    return pd.DataFrame([dict(solution=k, rise_s=sp.duration_s,
+                              **{f"{g}_J": sp.energy_J[g] for g in ORDER},
+                              total_J=sp.total_J,
+                              co_contracting_W=sp.rate_W("co-contracting"))
+                         for k, sp in splits.items()])
+
+
+def energy_split_html(splits: dict) -> list:
+    """The report's section: a heading, what the groups are, and the table."""
+    if not splits:
+        return []
+    head = "".join(f"<th>{g} (J)</th>" for g in ORDER)
+    rows = "".join(
+        f"<tr><td>{k}</td><td>{sp.duration_s:.2f}</td>"
+        + "".join(f"<td>{sp.energy_J[g]:.0f}</td>" for g in ORDER)
+        + f"<td>{sp.total_J:.0f}</td><td>{sp.rate_W('co-contracting'):.0f}</td></tr>"
+        for k, sp in splits.items())
+    return ["<h3>Where the rise's energy goes</h3>",
+            "<p>Table 3's metabolic energy split by muscle group: the extensors that lift the "
+            "body (VAS, GMAX), the co-contracting group that chatters through the lean (HAM, "
+            "RF, TA; its cost per second barely depends on the seat, so its energy follows "
+            "the rise's duration), the arms, the other muscles and the basal rate "
+            "(stsbio.study.energy_split; <a href='energy_split.csv'>energy_split.csv</a>).</p>"
+            f"<table><tr><th>solution</th><th>rise (s)</th>{head}<th>total (J)</th>"
+            f"<th>co-contracting (W)</th></tr>{rows}</table>"]

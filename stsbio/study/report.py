@@ -39,8 +39,7 @@ from .acceptance import solution_checks, study_checks
 from .analysis import KINEMATICS_COLUMNS, analyze
 from .chatter import CUTOFF_HZ, solution_chatter
 from .convergence import search_state
-from .energy_split import ORDER as ENERGY_GROUPS
-from .energy_split import energy_split
+from .energy_split import energy_split, energy_split_frame, energy_split_html
 from .cross_scores import CHECK_NAME, cross_checks, cross_scores
 from .fitness_terms import fitness_terms
 from .knee_peak import KneePeak, knee_peak_frame, knee_peak_html, measure_knee_peaks
@@ -137,7 +136,7 @@ def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
              "reaction of all forces (muscles included) on the tibia, larger knee. Peaks from "
              "movement onset on. Files: <a href='table3.csv'>table3.csv</a>, "
              "<a href='table3.md'>table3.md</a>.</p>",
-             *_energy_html(splits),
+             *energy_split_html(splits),
              "<h2>Search: convergence and fitness terms</h2>",
              _search_html(study, searches, terms),
              "<h2>Acceptance across conditions</h2>", _checks_html(across, study.explains)]
@@ -314,7 +313,7 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     splits = {k: energy_split(a.replay.evaluation.record, a.events.start, a.events.end)
               for k, a in analyses.items()}
     if splits:
-        atomic_write_text(out / "energy_split.csv", _energy_frame(splits).round(
+        atomic_write_text(out / "energy_split.csv", energy_split_frame(splits).round(
             {"rise_s": 3}).to_csv(index=False, float_format="%.6g"))
     peaks = measure_knee_peaks(analyses)
     if peaks:
@@ -343,34 +342,6 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     say(f"report: {out / 'index.html'} ({wall:.0f} s)")
     return StudyReport(analyses=analyses, states=states, checks=checks, across=across,
                        table3=frame, index=out / "index.html", figures=figs)
-
-
-def _energy_frame(splits: dict) -> pd.DataFrame:
-    return pd.DataFrame([dict(solution=k, rise_s=sp.duration_s,
-                              **{f"{g}_J": sp.energy_J[g] for g in ENERGY_GROUPS},
-                              total_J=sp.total_J,
-                              co_contracting_W=sp.rate_W("co-contracting"))
-                         for k, sp in splits.items()])
-
-
-def _energy_html(splits: dict) -> list:
-    """Table 3's energy split by muscle group (stsbio.study.energy_split)."""
-    if not splits:
-        return []
-    head = "".join(f"<th>{g} (J)</th>" for g in ENERGY_GROUPS)
-    rows = "".join(
-        f"<tr><td>{k}</td><td>{sp.duration_s:.2f}</td>"
-        + "".join(f"<td>{sp.energy_J[g]:.0f}</td>" for g in ENERGY_GROUPS)
-        + f"<td>{sp.total_J:.0f}</td><td>{sp.rate_W('co-contracting'):.0f}</td></tr>"
-        for k, sp in splits.items())
-    return ["<h3>Where the rise's energy goes</h3>",
-            "<p>Table 3's metabolic energy split by muscle group: the extensors that lift the "
-            "body (VAS, GMAX), the co-contracting group that chatters through the lean (HAM, "
-            "RF, TA; its cost per second barely depends on the seat, so its energy follows "
-            "the rise's duration), the arms, the other muscles and the basal rate "
-            "(stsbio.study.energy_split; <a href='energy_split.csv'>energy_split.csv</a>).</p>"
-            f"<table><tr><th>solution</th><th>rise (s)</th>{head}<th>total (J)</th>"
-            f"<th>co-contracting (W)</th></tr>{rows}</table>"]
 
 
 def _across_summary(across, explains) -> str:
