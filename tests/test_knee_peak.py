@@ -35,6 +35,9 @@ def test_peak_is_the_reports_and_comes_at_seat_off(tp_unloaded):
         kp.net_moment_Nm / a.replay.evaluation.record.body_mass)
     # the flexors pull against the vasti: they carry more than the net moment needs
     assert 0 < kp.vasti_alone_bw < kp.vasti_force_bw
+    # their pull: no muscle's moment arm exceeds 10 cm, so it is at least the moment's / 0.1 m
+    bw = a.replay.evaluation.record.body_weight
+    assert kp.flexor_force_bw * bw * 0.1 >= -kp.flexor_moment_Nm > 0
     # a window after the peak finds a later, lower one
     later = knee_peak(a.replay, kp.time_s + 0.3)
     assert later.time_s >= kp.time_s + 0.3 and later.load_bw < kp.load_bw

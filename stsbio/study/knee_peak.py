@@ -11,7 +11,9 @@ on the tibia, :class:`~stsbio.measures.JointLoad`) peaks, from movement onset on
   over the extensors (``extensor_moment_Nm`` > 0) and over the flexors
   (``flexor_moment_Nm`` <= 0), and their sum, per kg of body mass too;
 * the vasti's force (BW) and the force they would need to make the net moment alone, with
-  no flexor against them (``vasti_alone_bw`` = net moment / their moment arm, in BW);
+  no flexor against them (``vasti_alone_bw`` = net moment / their moment arm, in BW), and
+  the flexors' pull (``flexor_force_bw``: the tendon forces of the muscles with a flexing
+  moment arm, summed), which loads the knee itself besides the vasti's extra force;
 * where the body is: the mass centre's fore-aft distance ahead of the rearmost foot
   contact sphere (the heels; m, negative behind them), the knee joint centre's ahead of
   that foot's centre of pressure (the spheres' centres weighted by their vertical contact
@@ -58,6 +60,7 @@ class KneePeak:
     net_moment_Nm_per_kg: float
     vasti_force_bw: float
     vasti_alone_bw: float
+    flexor_force_bw: float          # the knee flexors' pull (tendon forces summed), BW
     com_ahead_of_heels_m: float
     knee_ahead_of_cop_m: float
     grf_fore_aft_bw: float
@@ -68,7 +71,7 @@ class KneePeak:
                 f"{self.knee_flexion_deg:.0f} deg: muscles' knee moment {self.net_moment_Nm:.0f}"
                 f" N m ({self.extensor_moment_Nm:.0f} extensors, {self.flexor_moment_Nm:.0f}"
                 f" flexors); vasti {self.vasti_force_bw:.2f} BW ({self.vasti_alone_bw:.2f} for"
-                f" the net moment alone); mass centre {100 * self.com_ahead_of_heels_m:+.1f} cm"
+                f" the net moment alone), flexors {self.flexor_force_bw:.2f} BW; mass centre {100 * self.com_ahead_of_heels_m:+.1f} cm"
                 f" ahead of the heels, knee {100 * self.knee_ahead_of_cop_m:+.1f} cm ahead of the"
                 f" centre of pressure, fore-aft GRF {self.grf_fore_aft_bw:+.2f} BW, push-off"
                 f" {self.push_off_bw:.2f} BW")
@@ -111,6 +114,7 @@ def knee_peak(rp, start_time: float = 0.0) -> KneePeak:
         flexor_moment_Nm=float(moment[moment < 0].sum()),
         net_moment_Nm=net, net_moment_Nm_per_kg=net / rec.body_mass,
         vasti_force_bw=vf, vasti_alone_bw=alone,
+        flexor_force_bw=float(rec.force[i][arms < 0].sum()) / bw,
         com_ahead_of_heels_m=float(center_of_mass(model, st)[0] - heels),
         knee_ahead_of_cop_m=knee_centre(model, st, side)[0]
         - _centre_of_pressure_x(feet, rec, i, side),
@@ -172,6 +176,7 @@ _COLUMNS = (("load_bw", "knee load BW", "{:.2f}"), ("time_s", "at s", "{:.3f}"),
             ("net_moment_Nm_per_kg", "net N m/kg", "{:.2f}"),
             ("vasti_force_bw", "vasti BW", "{:.2f}"),
             ("vasti_alone_bw", "vasti alone BW", "{:.2f}"),
+            ("flexor_force_bw", "flexors BW", "{:.2f}"),
             ("com_ahead_of_heels_m", "mass centre ahead of heels m", "{:+.3f}"),
             ("knee_ahead_of_cop_m", "knee ahead of centre of pressure m", "{:+.3f}"),
             ("grf_fore_aft_bw", "fore-aft GRF BW", "{:+.2f}"),
