@@ -66,5 +66,5 @@ def explaining(check_name: str, explains: Mapping[str, int]) -> Optional[int]:
     return None
 
 
-def note_link(note: Optional[int]) -> str:
-    return f"<a href='#note-{note}'>note {note}</a>" if note is not None else ""
+def note_link(note: int) -> str:
+    return f"<a href='#note-{note}'>note {note}</a>"
