@@ -84,14 +84,19 @@ def test_table3_matches_replayed_measures(planar_report):
     fails = [k.name for k in rep["checks"][study.conditions[0].key] if k.passed is False]
     assert row.solution == ("replayed" if not fails else
                             f"replayed, not a solution (fails: {', '.join(fails)})")
-    # the energy is Wang2012 (basal included) over the STS motion (thesis 3.6); over the
-    # whole simulation it is the scenario's own Wang2012 measure
+    # the energy is Wang2012 (basal included) over the STS motion (thesis 3.6): from the
+    # initial position (the simulation's start) to the end of the rise; from the detected
+    # onset in metabolic_energy_rise_J; over the whole simulation it is the scenario's own
+    # Wang2012 measure
     ev = a.replay.evaluation
     assert row.metabolic_energy_sim_J == pytest.approx(ev.values["Wang2012"], rel=1e-5)
     from stsbio.measures import Wang2012
+    assert a.metrics["motion_start_s"] == pytest.approx(float(ev.record.t[0]))
+    motion = Wang2012(start_time=float(ev.record.t[0]), stop_time=a.events.end).value(ev.record)
     rise = Wang2012(start_time=a.events.start, stop_time=a.events.end).value(ev.record)
-    assert row.metabolic_energy_J == pytest.approx(rise, rel=1e-5)
-    assert 0 < row.metabolic_energy_J < row.metabolic_energy_sim_J
+    assert row.metabolic_energy_J == pytest.approx(motion, rel=1e-5)
+    assert row.metabolic_energy_rise_J == pytest.approx(rise, rel=1e-5)
+    assert 0 < row.metabolic_energy_rise_J < row.metabolic_energy_J < row.metabolic_energy_sim_J
     assert row.peak_knee_load_bw == pytest.approx(a.metrics["peak_knee_load_bw"], rel=1e-5)
     assert 0.5 < row.peak_knee_load_bw < 50
     assert math.isnan(row.peak_push_off_bw)         # AC: no push-off reported

@@ -30,15 +30,17 @@ def test_a_replayed_run_that_fails_a_check_is_not_judged():
     assert plain["AS: unloading lowers the knee load"].passed is False
 
 
-def test_the_low_seat_check_says_which_rise_windows_it_compared():
+def test_the_low_seat_check_says_which_motion_windows_it_compared():
+    # the energy runs from the motion's start (the initial position), not the detected onset
     def a(energy, start, end):
         return SimpleNamespace(metrics={"metabolic_energy_J": energy, "peak_knee_load_bw": 6.0,
-                                        "rise_start_s": start, "rise_end_s": end})
-    got = study_checks({"AS_normal": a(1607.0, 0.21, 1.46), "AS_low": a(1396.0, 0.69, 1.54)},
-                       ("AS",))
-    low = {c.name: c for c in got}["AS: low seat costs more"]
+                                        "motion_start_s": 0.0, "rise_start_s": start,
+                                        "rise_end_s": end})
+    got = study_checks({"TP_normal": a(1603.0, 0.24, 1.83), "TP_low": a(1454.0, 0.28, 1.35)},
+                       ("TP",))
+    low = {c.name: c for c in got}["TP: low seat costs more"]
     assert low.passed is False
-    assert low.value == "1607 -> 1396 J (-13.1 %; over 0.21-1.46 s and 0.69-1.54 s)"
+    assert low.value == "1603 -> 1454 J (-9.3 %; over 0.00-1.83 s and 0.00-1.35 s)"
 
 
 def test_a_run_failing_any_check_is_not_a_solution_in_table3():

@@ -208,11 +208,12 @@ def study_checks(analyses: dict, strategies, failed: Optional[dict] = None) -> l
         return a.metrics[k] if a is not None and not failed.get(f"{s}_{c}") else None
 
     def windows(s, *conds):
-        # the energy is Wang2012 over each rise (onset to end): say which windows compared
+        # the energy is Wang2012 over each STS motion (its start to the rise's end): say
+        # which windows compared
         # (called once both solutions are judged; an analysis without the rise's times
         # leaves them unsaid)
         spans = [tuple(analyses[f"{s}_{c}"].metrics.get(k)
-                       for k in ("rise_start_s", "rise_end_s")) for c in conds]
+                       for k in ("motion_start_s", "rise_end_s")) for c in conds]
         if any(v is None or not math.isfinite(v) for span in spans for v in span):
             return ""
         return "; over " + " and ".join(f"{a:.2f}-{b:.2f} s" for a, b in spans)

@@ -11,9 +11,15 @@ Conventions (stated in the report):
   (:func:`stsbio.timenorm.detect_rises`: pelvis height, hip flexion as the lean, the seat's
   vertical force for seat-off).
 * Metabolic energy: Wang2012, basal included, "over the duration of the STS motion"
-  (thesis 3.6): from movement onset to the end of the rise, the window the figures
-  normalize; ``metabolic_energy_sim_J`` over the whole simulation (what the optimization's
-  Wang2012 measure integrates, standing included).  Peaks of the GRF, push-off force and
+  (thesis 3.6).  A simulated motion starts at the initial position, at rest, with the
+  controller in its first state (thesis 3.3; Figure 2's first frame is that position), so
+  ``metabolic_energy_J`` runs from the simulation's start (``motion_start_s``) to the end of
+  the rise.  ``metabolic_energy_rise_J`` is the same from the detected movement onset, the
+  window the figures normalize (onset detection is built for recordings, which have no
+  initial instant; in a simulation it can land on a second lean and leave out a first one:
+  AS_low and AP_low rock the trunk forward and back before the lean it finds).
+  ``metabolic_energy_sim_J`` is over the whole simulation (what the optimization's Wang2012
+  measure integrates, standing included).  Peaks of the GRF, push-off force and
   knee load are taken from movement onset to the end of the simulation (the first
   instants, where the model settles onto the chair, are left out).
 * Forces (GRF, push-off, armrest, arms on the legs) are low-pass filtered at 20 Hz
@@ -196,8 +202,10 @@ def analyze(rp) -> Analysis:
     after = t >= events.start
     k_after = kt >= events.start
     metrics = {
-        "metabolic_energy_J": (Wang2012(start_time=events.start, stop_time=events.end)
+        "metabolic_energy_J": (Wang2012(start_time=float(t[0]), stop_time=events.end)
                                .breakdown(rec)["total"]),
+        "metabolic_energy_rise_J": (Wang2012(start_time=events.start, stop_time=events.end)
+                                    .breakdown(rec)["total"]),
         "metabolic_energy_sim_J": Wang2012().breakdown(rec)["total"],
         "peak_push_off_bw": float(np.max(push_mag["r"][after] + push_mag["l"][after])),
         "peak_push_off_r_bw": float(np.max(push_mag["r"][after])),
@@ -213,7 +221,7 @@ def analyze(rp) -> Analysis:
         "peak_lumbar_moment_Nm": float(np.nanmax(cols["lumbar_moment_Nm"])),
         "peak_GMAX_r_activation": _peak(cols, "GMAX_r.activation"),
         "peak_VAS_r_activation": _peak(cols, "VAS_r.activation"),
-        "rise_start_s": events.start, "seat_off_s": events.seat_off, "rise_end_s": events.end,
+        "motion_start_s": float(t[0]), "rise_start_s": events.start, "seat_off_s": events.seat_off, "rise_end_s": events.end,
         "state_transition_s": rp.state_transition if rp.state_transition is not None
         else math.nan,
         "fitness": ev.fitness, "end_time_s": ev.end_time, "status": ev.status,

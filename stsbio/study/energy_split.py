@@ -2,12 +2,12 @@
 
 The thesis explains its lower seat's higher cost by the gluteus maximus and the vasti
 (Figure 7: both plateau at full activation near seat-off).  Ours splits the same Wang2012
-energy (movement onset to the end of the rise, basal included) into:
+energy (from the initial position to the end of the rise, basal included) into:
 
 * the **extensors** that lift the body: VAS and GMAX;
 * the **co-contracting** group: HAM, RF and TA, which chatter through the lean
   (:mod:`stsbio.study.chatter`) at a cost per second that hardly depends on the seat, so
-  their energy follows the rise's duration;
+  their energy follows the motion's duration;
 * the **arms** (the thesis's upper-limb muscles, Table A3), the **other** muscles and the
   **basal** rate.
 
@@ -70,7 +70,7 @@ def energy_split(rec, start: float, stop: float) -> EnergySplit:
 
 def energy_split_frame(splits: dict) -> pd.DataFrame:
     """One row per solution (``splits``: key -> :class:`EnergySplit`), J and W."""
-    return pd.DataFrame([dict(solution=k, rise_s=sp.duration_s,
+    return pd.DataFrame([dict(solution=k, motion_s=sp.duration_s,
                               **{f"{g}_J": sp.energy_J[g] for g in ORDER},
                               total_J=sp.total_J,
                               co_contracting_W=sp.rate_W("co-contracting"))
@@ -91,7 +91,7 @@ def energy_split_html(splits: dict) -> list:
             "<p>Table 3's metabolic energy split by muscle group: the extensors that lift the "
             "body (VAS, GMAX), the co-contracting group that chatters through the lean (HAM, "
             "RF, TA; its cost per second barely depends on the seat, so its energy follows "
-            "the rise's duration), the arms, the other muscles and the basal rate "
+            "the motion's duration), the arms, the other muscles and the basal rate "
             "(stsbio.study.energy_split; <a href='energy_split.csv'>energy_split.csv</a>).</p>"
-            f"<table><tr><th>solution</th><th>rise (s)</th>{head}<th>total (J)</th>"
+            f"<table><tr><th>solution</th><th>motion (s)</th>{head}<th>total (J)</th>"
             f"<th>co-contracting (W)</th></tr>{rows}</table>"]

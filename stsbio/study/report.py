@@ -129,9 +129,10 @@ def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
              f"conditions, {sum(1 for s in states.values() if s.startswith(REPLAYED))} replayed "
              f"(wall time {wall:.0f} s). Thesis values: {html.escape(THESIS_SOURCE)}.</p>",
              "<h2>Table 3</h2>", table3_html(frame),
-             "<p>Metabolic energy: Wang2012, basal included, over the STS motion (movement onset to"
-             " the end of the rise, thesis 3.6; over the whole simulation in table3.csv's"
-             " metabolic_energy_sim_J). Push-off:"
+             "<p>Metabolic energy: Wang2012, basal included, over the STS motion (thesis 3.6):"
+             " from the initial position, where the simulation starts at rest, to the end of the"
+             " rise; table3.csv's metabolic_energy_rise_J is from the detected movement onset"
+             " (the figures' 0 %), metabolic_energy_sim_J over the whole simulation. Push-off:"
              " both arms' hand and forearm forces on chair and legs summed. Knee load: the "
              "reaction of all forces (muscles included) on the tibia, larger knee. Peaks from "
              "movement onset on. Files: <a href='table3.csv'>table3.csv</a>, "
@@ -310,11 +311,12 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
     searches = {k: search_state(a.replay.solution.folder) for k, a in analyses.items()}
     terms = {k: fitness_terms(a.replay) for k, a in analyses.items()}
     chatter = {k: _chatter(a) for k, a in analyses.items()}
-    splits = {k: energy_split(a.replay.evaluation.record, a.events.start, a.events.end)
+    splits = {k: energy_split(a.replay.evaluation.record, a.metrics["motion_start_s"],
+                              a.events.end)
               for k, a in analyses.items()}
     if splits:
         atomic_write_text(out / "energy_split.csv", energy_split_frame(splits).round(
-            {"rise_s": 3}).to_csv(index=False, float_format="%.6g"))
+            {"motion_s": 3}).to_csv(index=False, float_format="%.6g"))
     peaks = measure_knee_peaks(analyses)
     if peaks:
         atomic_write_text(out / "knee_peak.csv", knee_peak_frame(peaks).to_csv(index=False))

@@ -36,7 +36,7 @@ THESIS_TABLE3 = {
 COLUMNS = ["strategy", "condition", "solution", "metabolic_energy_J",
            "thesis_metabolic_energy_J", "peak_push_off_bw", "thesis_peak_push_off_bw",
            "peak_knee_load_bw", "thesis_peak_knee_load_bw", "peak_push_off_r_bw",
-           "peak_push_off_l_bw", "metabolic_energy_sim_J", "peak_grf_bw", "thesis_row"]
+           "peak_push_off_l_bw", "metabolic_energy_rise_J", "metabolic_energy_sim_J", "peak_grf_bw", "thesis_row"]
 
 
 def _thesis(key):
@@ -71,6 +71,7 @@ def table3_frame(study, analyses: dict, states: dict) -> pd.DataFrame:
             "thesis_peak_knee_load_bw": k,
             "peak_push_off_r_bw": _push_off(m, c.strategy, "_r"),
             "peak_push_off_l_bw": _push_off(m, c.strategy, "_l"),
+            "metabolic_energy_rise_J": m.get("metabolic_energy_rise_J", math.nan),
             "metabolic_energy_sim_J": m.get("metabolic_energy_sim_J", math.nan),
             "peak_grf_bw": m.get("peak_grf_bw", math.nan),
             "thesis_row": c.thesis or "",
