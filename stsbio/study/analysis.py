@@ -221,7 +221,8 @@ def analyze(rp) -> Analysis:
         "peak_lumbar_moment_Nm": float(np.nanmax(cols["lumbar_moment_Nm"])),
         "peak_GMAX_r_activation": _peak(cols, "GMAX_r.activation"),
         "peak_VAS_r_activation": _peak(cols, "VAS_r.activation"),
-        "motion_start_s": float(t[0]), "rise_start_s": events.start, "seat_off_s": events.seat_off, "rise_end_s": events.end,
+        "motion_start_s": float(t[0]), "rise_start_s": events.start,
+        "seat_off_s": events.seat_off, "rise_end_s": events.end,
         "state_transition_s": rp.state_transition if rp.state_transition is not None
         else math.nan,
         "fitness": ev.fitness, "end_time_s": ev.end_time, "status": ev.status,

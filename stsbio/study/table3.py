@@ -36,7 +36,8 @@ THESIS_TABLE3 = {
 COLUMNS = ["strategy", "condition", "solution", "metabolic_energy_J",
            "thesis_metabolic_energy_J", "peak_push_off_bw", "thesis_peak_push_off_bw",
            "peak_knee_load_bw", "thesis_peak_knee_load_bw", "peak_push_off_r_bw",
-           "peak_push_off_l_bw", "metabolic_energy_rise_J", "metabolic_energy_sim_J", "peak_grf_bw", "thesis_row"]
+           "peak_push_off_l_bw", "metabolic_energy_rise_J", "metabolic_energy_sim_J",
+           "peak_grf_bw", "thesis_row"]
 
 
 def _thesis(key):
