@@ -210,7 +210,10 @@ CHAINS = {
         Step("curriculum/runs/AC_low_feet4_run1", 213, "init/AC_low_feet4_run1_mean.par"),
         Step("curriculum/runs/AC_low_feet5_run1", 188, "init/AC_low_feet5_run1_mean.par"),
         Step("curriculum/runs/AC_low_feet6_run1", 295, "init/AC_low_feet6_run1_best.par"),
-        Step("results/AC_low", 60, "results/AC_low/best.par"))),
+        Step("curriculum/runs/AC_low_feet6_final_run1", 60, "init/AC_low_feet6_final_best.par"),
+        # session 34: searched on, every parameter but the arms' (150 generations, resumed
+        # to 300)
+        Step("results/AC_low", 300, "results/AC_low/best.par"))),
 }
 
 
