@@ -121,7 +121,9 @@ CHAINS = {
              {"quiet_arms": True, "arm_std": 0.1}, True),
         Step("curriculum/runs/AP_normal_run1", 63, "init/AP_normal_run1_best.par"),
         Step("curriculum/runs/AP_normal_run2", 299, "init/AP_normal_run2_best.par"),  # searched on
-        _wide_search("AP_normal"))),   # session 31
+        Step("curriculum/runs/AP_normal_wide96_run1", 80, "init/AP_normal_wide96_best.par"),
+        # session 34: searched on, every parameter (150 generations)
+        Step("results/AP_normal", 150, "results/AP_normal/best.par"))),
     "TP_unloaded": ("init/AS_normal_stage2_best.par", (
         *_TP_S27, _TP_UNLOADED_RUN7,
         # session 28: a shaping stage (the mass centre over the feet), then the objective
