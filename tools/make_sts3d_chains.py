@@ -163,7 +163,9 @@ CHAINS = {
         Step("curriculum/runs/TP_low_r4140_ground2_run1", 100,
              "init/TP_low_r4140_ground2_best.par"),   # ground2
         # session 32: the lean and rise searched wider (population 48, the arms held)
-        Step("results/TP_low", 50, "results/TP_low/best.par"))),
+        Step("curriculum/runs/TP_low_wide48_run1", 50, "init/TP_low_wide48_best.par"),
+        # session 34: searched on, every parameter (100 generations)
+        Step("results/TP_low", 100, "results/TP_low/best.par"))),
     # AP from TP_low's rise (the strategy transfer, tools/make_sts3d_scenarios.py
     # TRANSFER_STAGES); run 1 (the forearms on the thighs) was a dead end, run 2 restarted
     "AP_low": ("init/TP_low_r4140_ground2_best.par", (
