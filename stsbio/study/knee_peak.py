@@ -71,7 +71,8 @@ class KneePeak:
                 f"{self.knee_flexion_deg:.0f} deg: muscles' knee moment {self.net_moment_Nm:.0f}"
                 f" N m ({self.extensor_moment_Nm:.0f} extensors, {self.flexor_moment_Nm:.0f}"
                 f" flexors); vasti {self.vasti_force_bw:.2f} BW ({self.vasti_alone_bw:.2f} for"
-                f" the net moment alone), flexors {self.flexor_force_bw:.2f} BW; mass centre {100 * self.com_ahead_of_heels_m:+.1f} cm"
+                f" the net moment alone), flexors {self.flexor_force_bw:.2f} BW; mass centre"
+                f" {100 * self.com_ahead_of_heels_m:+.1f} cm"
                 f" ahead of the heels, knee {100 * self.knee_ahead_of_cop_m:+.1f} cm ahead of the"
                 f" centre of pressure, fore-aft GRF {self.grf_fore_aft_bw:+.2f} BW, push-off"
                 f" {self.push_off_bw:.2f} BW")
