@@ -20,9 +20,9 @@ def test_groups_sum_to_the_wang2012_energy_and_follow_the_names(model):  # noqa:
     rec = make_rec(model, t, activation=a, excitation=a)
     sp = energy_split(rec, 0.5, 1.5)
     assert sp.duration_s == pytest.approx(1.0)
-    assert sp.total_J == pytest.approx(Wang2012(start_time=0.5, stop_time=1.5)
-                                       .breakdown(rec)["total"], rel=1e-12)
-    per, basal = Wang2012(start_time=0.5, stop_time=1.5).per_muscle(rec)
+    table3 = Wang2012(start_time=0.5, stop_time=1.5, work_force="active")
+    assert sp.total_J == pytest.approx(table3.breakdown(rec)["total"], rel=1e-12)
+    per, basal = table3.per_muscle(rec)
     assert sp.energy_J["basal"] == pytest.approx(basal) and basal > 0
     ext = sum(per[names.index(m)] for m in ("VAS_r", "VAS_l", "GMAX_r", "GMAX_l"))
     co = sum(per[names.index(m)] for m in names if m.split("_")[0] in ("HAM", "RF", "TA"))

@@ -84,16 +84,22 @@ def test_table3_matches_replayed_measures(planar_report):
     fails = [k.name for k in rep["checks"][study.conditions[0].key] if k.passed is False]
     assert row.solution == ("replayed" if not fails else
                             f"replayed, not a solution (fails: {', '.join(fails)})")
-    # the energy is Wang2012 (basal included) over the STS motion (thesis 3.6): from the
-    # initial position (the simulation's start) to the end of the rise; from the detected
-    # onset in metabolic_energy_rise_J; over the whole simulation it is the scenario's own
-    # Wang2012 measure
+    # the energy is Wang2012 (basal included, SCONE's work term: the fibers' active force)
+    # over the STS motion (thesis 3.6): from the initial position (the simulation's start) to
+    # the end of the rise; from the detected onset in metabolic_energy_rise_J; over the whole
+    # simulation, within a few per cent of the scenario's own Wang2012 measure (its work
+    # term the tendon force's)
     ev = a.replay.evaluation
-    assert row.metabolic_energy_sim_J == pytest.approx(ev.values["Wang2012"], rel=1e-5)
     from stsbio.measures import Wang2012
+    scone = dict(work_force="active")
+    assert row.metabolic_energy_sim_J == pytest.approx(Wang2012(**scone).value(ev.record),
+                                                       rel=1e-5)
+    assert row.metabolic_energy_sim_J == pytest.approx(ev.values["Wang2012"], rel=0.05)
+    assert row.metabolic_energy_sim_J != pytest.approx(ev.values["Wang2012"], rel=1e-6)
     assert a.metrics["motion_start_s"] == pytest.approx(float(ev.record.t[0]))
-    motion = Wang2012(start_time=float(ev.record.t[0]), stop_time=a.events.end).value(ev.record)
-    rise = Wang2012(start_time=a.events.start, stop_time=a.events.end).value(ev.record)
+    motion = Wang2012(start_time=float(ev.record.t[0]), stop_time=a.events.end,
+                      **scone).value(ev.record)
+    rise = Wang2012(start_time=a.events.start, stop_time=a.events.end, **scone).value(ev.record)
     assert row.metabolic_energy_J == pytest.approx(motion, rel=1e-5)
     assert row.metabolic_energy_rise_J == pytest.approx(rise, rel=1e-5)
     assert 0 < row.metabolic_energy_rise_J < row.metabolic_energy_J < row.metabolic_energy_sim_J

@@ -109,3 +109,59 @@ def test_passive_three_seconds_is_basal_plus_small_muscle_terms():
     assert b["basal"] == pytest.approx(basal, rel=1e-9)
     muscles = b["total"] - b["basal"]
     assert 0.0 < muscles < 0.25 * basal, b
+
+
+def test_work_term_can_use_the_active_fiber_force():
+    """SCONE's work term: max(0, -F_active v); the shortening heat keeps the tendon force."""
+    r = wang2012_rates(0.5, 0.3, 0.8, -0.2, 400.0, 0.5, 0.5, work_force=300.0)
+    assert float(r["work"]) == pytest.approx(300.0 * 0.2, rel=1e-12)
+    assert float(r["shortening"]) == pytest.approx(0.25 * 400.0 * 0.2, rel=1e-12)
+    assert float(wang2012_rates(0.5, 0.3, 0.8, -0.2, 400.0, 0.5, work_force=-5.0)["work"]) == 0.0
+    rec = _Rec(0.5, 0.3, 0.8, -0.2, 400.0)
+    rec.active_fiber_force = np.full_like(rec.force, 300.0)
+    tendon, active = Wang2012().breakdown(rec), Wang2012(work_force="active").breakdown(rec)
+    assert tendon["work"] == pytest.approx(2.0 * 400.0 * 0.2, rel=1e-9)
+    assert active["work"] == pytest.approx(2.0 * 300.0 * 0.2, rel=1e-9)
+    assert active["total"] - tendon["total"] == pytest.approx(-2.0 * 100.0 * 0.2, rel=1e-9)
+    with pytest.raises(ValueError, match=r"'Wang2012'.*work_force 'fiber'"):
+        Wang2012(work_force="fiber")
+
+
+def test_active_fiber_force_of_a_simulation_is_a_fl_fv_fmax():
+    """The record's active fiber force (tendon force over cos(pennation) less the passive
+    fiber force, as the compliant-tendon kernel balanced it) against F_max a f_L f_V at the
+    recorded activation, fiber length and (differentiated) fiber velocity: 0.6 s of H1120
+    at excitation 0.3, the pelvis and trunk locked in the seated pose."""
+    from stsbio.chair import Chair, add_environment
+    from stsbio.compile import compile_model
+    from stsbio.measures import MeasureInput
+    from stsbio.models import resolve_model_path
+    from stsbio.muscles import MuscleParameters, calc_fiber_force
+    from stsbio.osim import read_osim
+    from stsbio.poses import seated_pose
+    from stsbio.simulation import simulate
+    spec = add_environment(read_osim(str(resolve_model_path("H1120_planar"))), Chair())
+    pose = seated_pose(spec)
+    for c in spec.coordinates():
+        if c.name.startswith(("pelvis", "lumbar", "thorax")):
+            c.locked, c.default_value = True, pose[c.name]
+    model = compile_model(spec)
+    st = model.make_state()
+    for k, v in pose.items():
+        st.set_coordinate(k, v)
+    res = simulate(model, st, 0.6, controls=0.3)
+    assert res.status == "completed", res.message
+    rec = MeasureInput.from_result(model, res, 0.6)
+    p = MuscleParameters.from_muscles(model.spec.muscles())
+    expected, _, _ = calc_fiber_force(p, rec.activation, rec.fiber_length / p.optimal_fiber_length,
+                                      rec.fiber_velocity / p.max_contraction_velocity_mps)
+    after = rec.t > 0.1
+    err = np.abs(rec.active_fiber_force - expected)[after] / expected[after].max(axis=0)
+    assert expected[after].min() > 10.0
+    assert np.median(err) < 0.01, np.median(err)
+    assert np.all(rec.active_fiber_force[after] <= rec.force[after] / 0.5)
+    # at little passive force the two work terms differ by pennation alone (the fiber's
+    # force exceeds the tendon's by 1 / cos): a few per cent
+    tendon = Wang2012().breakdown(rec)["work"]
+    active = Wang2012(work_force="active").breakdown(rec)["work"]
+    assert active == pytest.approx(tendon, rel=0.05) and active != tendon

@@ -5,7 +5,8 @@ measure then works on whole arrays; nothing runs per step in Python).  Sampled c
 
 * ``t`` (k,), ``q`` / ``u`` (k, n) in ``model.coordinate_names`` order;
 * muscles (k, m): ``excitation``, ``activation``, ``fiber_length`` (m), ``fiber_velocity``
-  (m/s, the time derivative of the recorded fiber length), ``force`` (tendon force, N);
+  (m/s, the time derivative of the recorded fiber length), ``force`` (tendon force, N),
+  ``active_fiber_force`` (N along the fiber, computed on demand);
 * ``motor_torque`` (k, n_motors) of the model's CoordinateActuators (control × optimal
   force); ``grf`` (k, 3): the sum of the foot–floor contact forces (``ground_*`` pairs);
   ``contact`` {pair name: (k, 3)} of every pair (``seat``, ``armrest_r``, ...);
@@ -106,6 +107,23 @@ class MeasureInput:
         if self.t.size < 2:
             return np.zeros_like(self.fiber_length)
         return np.gradient(self.fiber_length, self.t, axis=0)
+
+    @cached_property
+    def active_fiber_force(self) -> np.ndarray:
+        """(k, m): each fiber's active force F_max a f_L f_V, N along the fiber (SCONE's
+        ``GetActiveFiberForce``), as the simulation's DeGrooteFregly2016 muscles balanced it:
+        the recorded tendon force over cos(pennation) less the passive fiber force, the
+        fiber damping included for rigid tendons only (the compliant-tendon kernel has none).
+        No fiber velocity is differentiated for a compliant tendon, so it holds at every
+        sample, also where a f_L f_V from the differentiated velocity lags a fast tendon."""
+        from ..muscles import MuscleParameters, calc_fiber_force
+        p = MuscleParameters.from_muscles(self.model.spec.muscles())
+        lm = self.fiber_length
+        cos = np.sqrt(np.maximum(lm * lm - p.square_fiber_width, 0.0)) / lm
+        vmn = np.where(p.ignore_tendon_compliance,
+                       self.fiber_velocity / p.max_contraction_velocity_mps, 0.0)
+        _, passive, _ = calc_fiber_force(p, 0.0, lm / p.optimal_fiber_length, vmn)
+        return self.force / cos - passive
 
     @cached_property
     def grf(self) -> np.ndarray:

@@ -11,7 +11,9 @@ Conventions (stated in the report):
   (:func:`stsbio.timenorm.detect_rises`: pelvis height, hip flexion as the lean, the seat's
   vertical force for seat-off).
 * Metabolic energy: Wang2012, basal included, "over the duration of the STS motion"
-  (thesis 3.6).  A simulated motion starts at the initial position, at rest, with the
+  (thesis 3.6), its work term SCONE's (the fibers' active force, :data:`TABLE3_WORK_FORCE`;
+  the optimizations' Wang2012 measures keep the tendon force their fitness was recorded
+  with).  A simulated motion starts at the initial position, at rest, with the
   controller in its first state (thesis 3.3; Figure 2's first frame is that position), so
   ``metabolic_energy_J`` runs from the simulation's start (``motion_start_s``) to the end of
   the rise.  ``metabolic_energy_rise_J`` is the same from the detected movement onset, the
@@ -51,9 +53,12 @@ from ..measures.record import contact_selected
 from ..timenorm import RiseEvents, detect_rises, percent_grid, time_normalize
 
 __all__ = ["Analysis", "analyze", "rajagopal_angles", "KINEMATICS_COLUMNS", "push_off_forces",
-           "force_filter", "FORCE_CUTOFF_HZ"]
+           "force_filter", "FORCE_CUTOFF_HZ", "TABLE3_WORK_FORCE"]
 
 #: the columns every kinematics CSV has (NaN where the model lacks the coordinate)
+#: the Wang2012 work term of Table 3's energies (and the energy split's): SCONE's, with the
+#: fibers' active force, as the thesis measured (stsbio.measures.wang2012)
+TABLE3_WORK_FORCE = "active"
 KINEMATICS_COLUMNS = ("pelvis_tilt", "lumbar_extension", "hip_flexion_r", "knee_angle_r",
                       "ankle_angle_r", "arm_flex_r", "elbow_flex_r")
 _EXTRA_COLUMNS = ("thorax_extension", "hip_flexion_l", "knee_angle_l", "ankle_angle_l",
@@ -202,11 +207,12 @@ def analyze(rp) -> Analysis:
     after = t >= events.start
     k_after = kt >= events.start
     metrics = {
-        "metabolic_energy_J": (Wang2012(start_time=float(t[0]), stop_time=events.end)
-                               .breakdown(rec)["total"]),
-        "metabolic_energy_rise_J": (Wang2012(start_time=events.start, stop_time=events.end)
+        "metabolic_energy_J": (Wang2012(start_time=float(t[0]), stop_time=events.end,
+                                        work_force=TABLE3_WORK_FORCE).breakdown(rec)["total"]),
+        "metabolic_energy_rise_J": (Wang2012(start_time=events.start, stop_time=events.end,
+                                             work_force=TABLE3_WORK_FORCE)
                                     .breakdown(rec)["total"]),
-        "metabolic_energy_sim_J": Wang2012().breakdown(rec)["total"],
+        "metabolic_energy_sim_J": Wang2012(work_force=TABLE3_WORK_FORCE).breakdown(rec)["total"],
         "peak_push_off_bw": float(np.max(push_mag["r"][after] + push_mag["l"][after])),
         "peak_push_off_r_bw": float(np.max(push_mag["r"][after])),
         "peak_push_off_l_bw": float(np.max(push_mag["l"][after])),

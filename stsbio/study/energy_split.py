@@ -2,7 +2,8 @@
 
 The thesis explains its lower seat's higher cost by the gluteus maximus and the vasti
 (Figure 7: both plateau at full activation near seat-off).  Ours splits the same Wang2012
-energy (from the initial position to the end of the rise, basal included) into:
+energy (from the initial position to the end of the rise, basal included, SCONE's work
+term) into:
 
 * the **extensors** that lift the body: VAS and GMAX;
 * the **co-contracting** group: HAM, RF and TA, which chatter through the lean
@@ -59,7 +60,9 @@ def energy_split(rec, start: float, stop: float) -> EnergySplit:
     """The Wang2012 energy of a record (:class:`~stsbio.measures.MeasureInput`) over
     ``start..stop`` (s), split by :data:`GROUPS`."""
     from ..measures import Wang2012
-    per, basal = Wang2012(start_time=start, stop_time=stop).per_muscle(rec)
+    from .analysis import TABLE3_WORK_FORCE
+    per, basal = Wang2012(start_time=start, stop_time=stop,
+                          work_force=TABLE3_WORK_FORCE).per_muscle(rec)
     out = dict.fromkeys(ORDER, 0.0)
     member = {m: g for g, ms in GROUPS.items() for m in ms}
     for name, e in zip(rec.model.muscle_names, per):

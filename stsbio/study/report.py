@@ -129,7 +129,8 @@ def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
              f"conditions, {sum(1 for s in states.values() if s.startswith(REPLAYED))} replayed "
              f"(wall time {wall:.0f} s). Thesis values: {html.escape(THESIS_SOURCE)}.</p>",
              "<h2>Table 3</h2>", table3_html(frame),
-             "<p>Metabolic energy: Wang2012, basal included, over the STS motion (thesis 3.6):"
+             "<p>Metabolic energy: Wang2012, basal included, its work term SCONE's (the "
+             "fibers' active force), over the STS motion (thesis 3.6):"
              " from the initial position, where the simulation starts at rest, to the end of the"
              " rise; table3.csv's metabolic_energy_rise_J is from the detected movement onset"
              " (the figures' 0 %), metabolic_energy_sim_J over the whole simulation. Push-off:"
