@@ -79,12 +79,11 @@ def test_measure_integrates_rates_and_basal_over_the_window():
     assert Wang2012(include_basal=False).value(rec) == pytest.approx(b["total"] - b["basal"])
 
 
-def test_passive_three_seconds_is_basal_plus_small_muscle_terms():
-    """A 3 s simulation at minimal excitation (0.01): the energy is the basal
-    1.51 W/kg · M · 3 s plus muscle terms that are a small fraction of it.  The pelvis and
-    trunk are locked in the seated pose (a passive H1120 cannot stay on a chair: its single
-    seat sphere lets the pelvis roll off, and a passive trunk swings between its joint
-    limits), so the legs, feet on the floor, settle passively."""
+def _seated_h1120(duration: float, excitation: float):
+    """H1120 simulated ``duration`` s at a constant excitation, the pelvis and trunk locked in
+    the seated pose (a passive H1120 cannot stay on a chair: its single seat sphere lets the
+    pelvis roll off, and a passive trunk swings between its joint limits), so the legs, feet
+    on the floor, settle: ``(model, record)``."""
     from stsbio.chair import Chair, add_environment
     from stsbio.compile import compile_model
     from stsbio.measures import MeasureInput
@@ -101,9 +100,15 @@ def test_passive_three_seconds_is_basal_plus_small_muscle_terms():
     st = model.make_state()
     for k, v in pose.items():
         st.set_coordinate(k, v)
-    res = simulate(model, st, 3.0, controls=0.01)
+    res = simulate(model, st, duration, controls=excitation)
     assert res.status == "completed", res.message
-    rec = MeasureInput.from_result(model, res, 3.0)
+    return model, MeasureInput.from_result(model, res, duration)
+
+
+def test_passive_three_seconds_is_basal_plus_small_muscle_terms():
+    """A 3 s simulation at minimal excitation (0.01): the energy is the basal
+    1.51 W/kg · M · 3 s plus muscle terms that are a small fraction of it."""
+    _, rec = _seated_h1120(3.0, 0.01)
     b = Wang2012().breakdown(rec)
     basal = BASAL_RATE * rec.body_mass * 3.0
     assert b["basal"] == pytest.approx(basal, rel=1e-9)
@@ -130,28 +135,10 @@ def test_work_term_can_use_the_active_fiber_force():
 def test_active_fiber_force_of_a_simulation_is_a_fl_fv_fmax():
     """The record's active fiber force (tendon force over cos(pennation) less the passive
     fiber force, as the compliant-tendon kernel balanced it) against F_max a f_L f_V at the
-    recorded activation, fiber length and (differentiated) fiber velocity: 0.6 s of H1120
-    at excitation 0.3, the pelvis and trunk locked in the seated pose."""
-    from stsbio.chair import Chair, add_environment
-    from stsbio.compile import compile_model
-    from stsbio.measures import MeasureInput
-    from stsbio.models import resolve_model_path
+    recorded activation, fiber length and (differentiated) fiber velocity: 0.6 s of the
+    seated H1120 at excitation 0.3."""
     from stsbio.muscles import MuscleParameters, calc_fiber_force
-    from stsbio.osim import read_osim
-    from stsbio.poses import seated_pose
-    from stsbio.simulation import simulate
-    spec = add_environment(read_osim(str(resolve_model_path("H1120_planar"))), Chair())
-    pose = seated_pose(spec)
-    for c in spec.coordinates():
-        if c.name.startswith(("pelvis", "lumbar", "thorax")):
-            c.locked, c.default_value = True, pose[c.name]
-    model = compile_model(spec)
-    st = model.make_state()
-    for k, v in pose.items():
-        st.set_coordinate(k, v)
-    res = simulate(model, st, 0.6, controls=0.3)
-    assert res.status == "completed", res.message
-    rec = MeasureInput.from_result(model, res, 0.6)
+    model, rec = _seated_h1120(0.6, 0.3)
     p = MuscleParameters.from_muscles(model.spec.muscles())
     expected, _, _ = calc_fiber_force(p, rec.activation, rec.fiber_length / p.optimal_fiber_length,
                                       rec.fiber_velocity / p.max_contraction_velocity_mps)
