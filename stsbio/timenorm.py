@@ -21,7 +21,11 @@ force:
     between ``start`` and the peak upward velocity.
 ``end``
     End of the rise: the first time after the peak upward pelvis velocity that
-    the velocity falls back below ``onset_fraction`` of its peak.
+    the velocity is back below ``onset_fraction`` of its peak with the pelvis
+    standing: within ``1 - stand_fraction`` of the rise's height of its highest
+    point before it sits back down.  A pause on the way up is not the end (a
+    thigh push-off from the low seat stops for 50 ms at 78 % of its height,
+    then rises on to standing).
 
 Rises are found as upward crossings of the pelvis height through the middle of
 its range (1st-99th percentile), with hysteresis (it must fall below a quarter
@@ -109,6 +113,26 @@ def _rise_crossings(h: np.ndarray, up: float, reset: float) -> list[int]:
     return crossings
 
 
+def _rise_end(t, h, v, since: int, peak: int, c: int, reset: float, onset_fraction: float,
+              stand_fraction: float) -> tuple[int, float]:
+    """(index, time) of a rise's end: after ``peak``, the velocity below ``onset_fraction``
+    of its peak with the pelvis above ``stand_fraction`` of the way from its seated height
+    (its lowest since ``since``, the previous rise's end) to its highest before sitting back
+    down (below ``reset``)."""
+    down = np.flatnonzero(h[c:] <= reset)
+    stop = c + int(down[0]) if down.size else t.size
+    seated = float(np.min(h[since:peak + 1]))
+    level = seated + stand_fraction * (float(np.max(h[c:stop])) - seated)
+    slow = onset_fraction * v[peak]
+    done = np.flatnonzero((v[peak:] <= slow) & (h[peak:] >= level))
+    if not done.size:
+        return t.size - 1, float(t[-1])
+    i = peak + int(done[0])
+    if i > 0 and v[i - 1] > slow:
+        return i, _crossing_time(t, -v, i, -slow)
+    return i, _crossing_time(t, h, i, level)
+
+
 def _as_array(name: str, x, n: int | None = None) -> np.ndarray:
     a = np.asarray(x, dtype=float).ravel()
     if n is not None and a.shape != (n,):
@@ -120,7 +144,8 @@ def _as_array(name: str, x, n: int | None = None) -> np.ndarray:
 
 def detect_rises(time, pelvis_height, *, lean_angle=None, seat_force=None,
                  seat_force_threshold: float = 10.0, onset_fraction: float = 0.05,
-                 lift_fraction: float = 0.03, min_rise: float | None = None,
+                 lift_fraction: float = 0.03, stand_fraction: float = 0.9,
+                 min_rise: float | None = None,
                  smooth_hz: float | None = 6.0) -> list[RiseEvents]:
     """Find every rise in a trial; see the module docstring for the events.
 
@@ -159,10 +184,8 @@ def detect_rises(time, pelvis_height, *, lean_angle=None, seat_force=None,
         falling = np.flatnonzero(v[c:] <= 0)
         top = c + int(falling[0]) if falling.size else t.size - 1
         peak = low + int(np.argmax(v[low:top + 1]))
-        after = np.flatnonzero(v[peak:] <= onset_fraction * v[peak])
-        end_i = peak + int(after[0]) if after.size else t.size - 1
-        end = _crossing_time(t, -v, end_i, -onset_fraction * v[peak]) if after.size \
-            else float(t[-1])
+        end_i, end = _rise_end(t, h, v, prev_end, peak, c, reset, onset_fraction,
+                               stand_fraction)
 
         start = _onset_back(t, v, peak, prev_end, onset_fraction)
         if lean is not None:

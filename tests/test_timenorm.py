@@ -85,6 +85,25 @@ def test_synthetic_rise_events_from_seat_force_and_lean():
     assert never.seat_off_source == "pelvis_lift"    # the chair never unloads: fall back
 
 
+def test_a_pause_on_the_way_up_is_not_the_end_of_the_rise():
+    """A two-phase rise (as TP_low's and AP_normal's: up to 80 % of the height, a stop, then
+    on to standing) ends when the pelvis stands, not at the stop; with ``stand_fraction``
+    0 the rule is the velocity's alone and ends at the stop."""
+    t = np.arange(0.0, 3.0, 0.002)
+    step = lambda mid, w: 1.0 / (1.0 + np.exp(-(t - mid) / w))   # noqa: E731
+    height = 0.50 + 0.36 * step(1.3, 0.04) + 0.09 * step(1.75, 0.05)   # 80 %, then 100 %
+    (rise,) = detect_rises(t, height)
+    assert 1.8 < rise.end < 2.1
+    stands = height[np.searchsorted(t, rise.end)]
+    assert stands > 0.50 + 0.9 * 0.45
+    (velocity_only,) = detect_rises(t, height, stand_fraction=0.0)
+    assert 1.4 < velocity_only.end < 1.6
+    assert height[np.searchsorted(t, velocity_only.end)] < 0.50 + 0.85 * 0.45
+    # a rise without a stop ends where the velocity's rule ends it
+    smooth = synthetic_rise()[1]
+    assert detect_rises(t, smooth)[0].end == detect_rises(t, smooth, stand_fraction=0.0)[0].end
+
+
 def test_rises_need_a_preceding_seated_phase():
     t, height, _, _ = synthetic_rise()
     standing_first = np.r_[np.full(300, height[-1]), np.linspace(height[-1], height[0], 200), height]

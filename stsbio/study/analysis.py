@@ -55,10 +55,10 @@ from ..timenorm import RiseEvents, detect_rises, percent_grid, time_normalize
 __all__ = ["Analysis", "analyze", "rajagopal_angles", "KINEMATICS_COLUMNS", "push_off_forces",
            "force_filter", "FORCE_CUTOFF_HZ", "TABLE3_WORK_FORCE"]
 
-#: the columns every kinematics CSV has (NaN where the model lacks the coordinate)
 #: the Wang2012 work term of Table 3's energies (and the energy split's): SCONE's, with the
 #: fibers' active force, as the thesis measured (stsbio.measures.wang2012)
 TABLE3_WORK_FORCE = "active"
+#: the columns every kinematics CSV has (NaN where the model lacks the coordinate)
 KINEMATICS_COLUMNS = ("pelvis_tilt", "lumbar_extension", "hip_flexion_r", "knee_angle_r",
                       "ankle_angle_r", "arm_flex_r", "elbow_flex_r")
 _EXTRA_COLUMNS = ("thorax_extension", "hip_flexion_l", "knee_angle_l", "ankle_angle_l",
