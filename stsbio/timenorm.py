@@ -23,9 +23,9 @@ force:
     End of the rise: the first time after the peak upward pelvis velocity that
     the velocity is back below ``onset_fraction`` of its peak with the pelvis
     standing: within ``1 - stand_fraction`` of the rise's height of its highest
-    point before it sits back down.  A pause on the way up is not the end (a
-    thigh push-off from the low seat stops for 50 ms at 78 % of its height,
-    then rises on to standing).
+    point before it sits back down.  A stop on the way up is not the end
+    (TP_low's thigh push-off stops at 83 % of its height, then rises on to
+    standing); ``stand_fraction`` 0 leaves the velocity's rule alone.
 
 Rises are found as upward crossings of the pelvis height through the middle of
 its range (1st-99th percentile), with hysteresis (it must fall below a quarter
@@ -156,6 +156,9 @@ def detect_rises(time, pelvis_height, *, lean_angle=None, seat_force=None,
     unit (default: 5 % of the larger of the |lowest| and |highest| heights).
     Returns the rises in time order, empty when the pelvis never rises.
     """
+    if not 0.0 <= stand_fraction <= 1.0:
+        raise ValueError(f"stand_fraction {stand_fraction!r}: expected 0-1 (0.9: within "
+                         "10 % of the rise's height of standing)")
     t = _as_array("time", time)
     if t.size < 3 or not np.all(np.diff(t) > 0):
         raise ValueError("time needs at least 3 strictly increasing samples")

@@ -102,6 +102,8 @@ def test_a_pause_on_the_way_up_is_not_the_end_of_the_rise():
     # a rise without a stop ends where the velocity's rule ends it
     smooth = synthetic_rise()[1]
     assert detect_rises(t, smooth)[0].end == detect_rises(t, smooth, stand_fraction=0.0)[0].end
+    with pytest.raises(ValueError, match="stand_fraction 1.5"):
+        detect_rises(t, height, stand_fraction=1.5)
 
 
 def test_rises_need_a_preceding_seated_phase():
