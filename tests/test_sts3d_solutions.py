@@ -17,7 +17,7 @@ SHIPPED = ("TP_normal", "AS_normal", "TP_unloaded", "AS_unloaded", "AP_normal", 
 #: checks a shipped solution is known to fail, and why (the report says so too): exactly these
 #: must fail, so a fix shows here as much as a new failure does
 KNOWN_FAILURES = {
-    # Table 3's energy from the initial position (since session 34, note 5): 2142 J
+    # Table 3's energy from the initial position (since session 34, note 5): 2140 J
     "AC_low": {"metabolic energy"},
 }
 

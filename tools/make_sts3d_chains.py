@@ -217,7 +217,11 @@ CHAINS = {
         Step("curriculum/runs/AC_low_feet6_final_run1", 60, "init/AC_low_feet6_final_best.par"),
         # session 34: searched on, every parameter but the arms' (150 generations, resumed
         # to 300)
-        Step("results/AC_low", 300, "results/AC_low/best.par"))),
+        Step("curriculum/runs/AC_low_searched_on_run1", 300, "init/AC_low_searched_on_best.par"),
+        # session 35: the energy charged 25x, the arms searched too (150 generations), then
+        # AC_low's own objective searched on from its best (100 generations)
+        Step("curriculum/runs/AC_low_energy_run1", 150, "init/AC_low_energy_best.par"),
+        Step("results/AC_low", 100, "results/AC_low/best.par"))),
 }
 
 
