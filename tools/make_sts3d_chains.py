@@ -136,7 +136,10 @@ CHAINS = {
         Step("curriculum/runs/AS_unloaded_run2", 44, "init/AS_unloaded_run2_best.par",
              {"scale": _vas(0.5)}),
         Step("curriculum/runs/AS_unloaded_run3", 41, "init/AS_unloaded_run3_best.par"),
-        _wide_search("AS_unloaded"))),   # session 32
+        # session 32: the lean and rise searched wider
+        Step("curriculum/runs/AS_unloaded_wide96_run1", 80, "init/AS_unloaded_wide96_best.par"),
+        # session 35: searched on, every parameter (100 generations)
+        Step("results/AS_unloaded", 100, "results/AS_unloaded/best.par"))),
     "AP_unloaded": ("init/AP_normal_run1_best.par", (
         Step("curriculum/runs/AP_unloaded_run1", 28, "init/AP_unloaded_run1_best.par"),
         Step("curriculum/runs/AP_unloaded_run2", 113, "init/AP_unloaded_run2_best.par",
