@@ -152,7 +152,10 @@ CHAINS = {
         Step("curriculum/runs/AP_unloaded_rise_run2_gen14", 26,
              "init/AP_unloaded_rise_run2_gen14_best.par",
              {"scale": {r"^P2\.RF[.-]": 0.5}, "states": ["P2"]}, True),
-        _wide_search("AP_unloaded"))),   # session 31
+        # session 31: the lean and rise searched wider
+        Step("curriculum/runs/AP_unloaded_wide96_run1", 80, "init/AP_unloaded_wide96_best.par"),
+        # session 35: searched on, every parameter (80 generations)
+        Step("results/AP_unloaded", 80, "results/AP_unloaded/best.par"))),
     "TP_low": ("init/TP_low_r4140_restand_best.par", (
         Step("curriculum/runs/TP_low_r4140_balance3_run1", 28,
              "init/TP_low_r4140_balance3_best.par", {"states": ["P3"], "std": TRUNK}, True),
