@@ -47,6 +47,10 @@ from scipy import signal
 from .io.storage import find_column
 
 N_POINTS = 101
+#: detect_rises' default thresholds: the onset and the end at this fraction of the peak
+#: velocity, the end with the pelvis this fraction of the way up to standing
+ONSET_FRACTION = 0.05
+STAND_FRACTION = 0.9
 
 
 @dataclass(frozen=True)
@@ -143,8 +147,8 @@ def _as_array(name: str, x, n: int | None = None) -> np.ndarray:
 
 
 def detect_rises(time, pelvis_height, *, lean_angle=None, seat_force=None,
-                 seat_force_threshold: float = 10.0, onset_fraction: float = 0.05,
-                 lift_fraction: float = 0.03, stand_fraction: float = 0.9,
+                 seat_force_threshold: float = 10.0, onset_fraction: float = ONSET_FRACTION,
+                 lift_fraction: float = 0.03, stand_fraction: float = STAND_FRACTION,
                  min_rise: float | None = None,
                  smooth_hz: float | None = 6.0) -> list[RiseEvents]:
     """Find every rise in a trial; see the module docstring for the events.
@@ -157,8 +161,8 @@ def detect_rises(time, pelvis_height, *, lean_angle=None, seat_force=None,
     Returns the rises in time order, empty when the pelvis never rises.
     """
     if not 0.0 <= stand_fraction <= 1.0:
-        raise ValueError(f"stand_fraction {stand_fraction!r}: expected 0-1 (0.9: within "
-                         "10 % of the rise's height of standing)")
+        raise ValueError(f"stand_fraction {stand_fraction!r}: expected 0-1 ({STAND_FRACTION}:"
+                         f" within {1 - STAND_FRACTION:.0%} of the rise's height of standing)")
     t = _as_array("time", time)
     if t.size < 3 or not np.all(np.diff(t) > 0):
         raise ValueError("time needs at least 3 strictly increasing samples")

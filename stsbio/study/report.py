@@ -23,7 +23,6 @@ is listed with the error.  Neither is skipped silently, nothing is made up.
 from __future__ import annotations
 
 import html
-import inspect
 import json
 import math
 import time
@@ -36,7 +35,7 @@ import pandas as pd
 
 from ..atomic import atomic_write_text
 from ..native import shim
-from ..timenorm import detect_rises
+from ..timenorm import ONSET_FRACTION, STAND_FRACTION
 from .acceptance import solution_checks, study_checks
 from .analysis import KINEMATICS_COLUMNS, analyze
 from .chatter import CUTOFF_HZ, solution_chatter
@@ -48,10 +47,6 @@ from .knee_peak import KneePeak, knee_peak_frame, knee_peak_html, measure_knee_p
 from .notes import explaining, note_link, notes_html
 from .replay import find_solution, replay
 from .table3 import THESIS_SOURCE, table3_frame, table3_html, table3_markdown, write_table3
-
-#: the rise detection's thresholds, as the report states them
-_RISE = {k: v.default for k, v in inspect.signature(detect_rises).parameters.items()
-         if k in ("onset_fraction", "stand_fraction")}
 
 __all__ = ["write_study_report", "StudyReport", "NOT_OPTIMIZED"]
 
@@ -138,9 +133,9 @@ def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
              "<p>Metabolic energy: Wang2012, basal included, its work term SCONE's (the "
              "fibers' active force), over the STS motion (thesis 3.6):"
              " from the initial position, where the simulation starts at rest, to the end of the"
-             f" rise (the pelvis velocity back below {100 * _RISE['onset_fraction']:.0f} % of"
+             f" rise (the pelvis velocity back below {100 * ONSET_FRACTION:.0f} % of"
              " its peak with the pelvis standing, within"
-             f" {100 * (1 - _RISE['stand_fraction']):.0f} % of the rise's height of its highest"
+             f" {100 * (1 - STAND_FRACTION):.0f} % of the rise's height of its highest"
              " point); table3.csv's metabolic_energy_rise_J is from the detected movement onset"
              " (the figures' 0 %), metabolic_energy_sim_J over the whole simulation. Push-off:"
              " both arms' hand and forearm forces on chair and legs summed. Knee load: the "
