@@ -57,10 +57,15 @@ class Step:
     template_std: bool = False  # its start file had the template's stds (a tool wrote it)
 
 
-def _wide_search(solution: str) -> Step:
-    """The last step of five chains (sessions 30-32): the lean's and the rise's parameters
-    and both state durations searched wider (population 96, sigma 0.15, 80 generations, the
-    arms held; the ``[search]`` section is in the run's own scenario.toml)."""
+def _wide_search(solution: str, searched_on: bool = False) -> Step:
+    """Sessions 30-32's step of five chains: the lean's and the rise's parameters and both
+    state durations searched wider (population 96, sigma 0.15, 80 generations, the arms held;
+    the ``[search]`` section is in the run's own scenario.toml).  The chain's last step in
+    ``results/<S>``; once that solution was searched on, the run moved to
+    ``curriculum/runs/<S>_wide96_run1`` with its best kept as ``init/<S>_wide96_best.par``."""
+    if searched_on:
+        return Step(f"curriculum/runs/{solution}_wide96_run1", 80,
+                    f"init/{solution}_wide96_best.par")
     return Step(f"results/{solution}", 80, f"results/{solution}/best.par")
 
 
@@ -121,7 +126,7 @@ CHAINS = {
              {"quiet_arms": True, "arm_std": 0.1}, True),
         Step("curriculum/runs/AP_normal_run1", 63, "init/AP_normal_run1_best.par"),
         Step("curriculum/runs/AP_normal_run2", 299, "init/AP_normal_run2_best.par"),  # searched on
-        Step("curriculum/runs/AP_normal_wide96_run1", 80, "init/AP_normal_wide96_best.par"),
+        _wide_search("AP_normal", searched_on=True),   # session 31
         # session 34: searched on, every parameter (150 generations)
         Step("results/AP_normal", 150, "results/AP_normal/best.par"))),
     "TP_unloaded": ("init/AS_normal_stage2_best.par", (
@@ -136,8 +141,7 @@ CHAINS = {
         Step("curriculum/runs/AS_unloaded_run2", 44, "init/AS_unloaded_run2_best.par",
              {"scale": _vas(0.5)}),
         Step("curriculum/runs/AS_unloaded_run3", 41, "init/AS_unloaded_run3_best.par"),
-        # session 32: the lean and rise searched wider
-        Step("curriculum/runs/AS_unloaded_wide96_run1", 80, "init/AS_unloaded_wide96_best.par"),
+        _wide_search("AS_unloaded", searched_on=True),   # session 32
         # session 35: searched on, every parameter (100 generations)
         Step("results/AS_unloaded", 100, "results/AS_unloaded/best.par"))),
     "AP_unloaded": ("init/AP_normal_run1_best.par", (
@@ -152,8 +156,7 @@ CHAINS = {
         Step("curriculum/runs/AP_unloaded_rise_run2_gen14", 26,
              "init/AP_unloaded_rise_run2_gen14_best.par",
              {"scale": {r"^P2\.RF[.-]": 0.5}, "states": ["P2"]}, True),
-        # session 31: the lean and rise searched wider
-        Step("curriculum/runs/AP_unloaded_wide96_run1", 80, "init/AP_unloaded_wide96_best.par"),
+        _wide_search("AP_unloaded", searched_on=True),   # session 31
         # session 35: searched on, every parameter (80 generations)
         Step("results/AP_unloaded", 80, "results/AP_unloaded/best.par"))),
     "TP_low": ("init/TP_low_r4140_restand_best.par", (
