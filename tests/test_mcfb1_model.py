@@ -224,3 +224,21 @@ def test_generator_reproduces_the_shipped_file(tmp_path):
     subprocess.run([sys.executable, str(tool), "--out", str(out)], check=True,
                    capture_output=True)
     assert out.read_text() == resolve_model_path("MCFB1").read_text()
+
+
+def test_knee_moment_arms_in_the_rise_match_gait10dof18musc(spec, model, oracle):
+    """Where every rise's knee load peaks (the knee flexed 84-102 deg), the vasti's and the
+    hamstrings' knee moment arms are gait10dof18musc's (OpenSim 4.6), whose legs H1120 and
+    MCFB1 inherit: the knee load's level is not a path of ours.  (Near full extension ours
+    are shorter by up to 1.1 cm: H1120 keeps gait10dof18musc's patellar moving points as
+    straight lines.)"""
+    ref = oracle("gait10dof18musc.osim")
+    base = standing_pose(spec)
+    for deg in (60, 90, 100, 110):
+        q = math.radians(deg)
+        R = moment_arms(model, _state(model, base, knee_angle_r=-q))
+        k = model.coordinate("knee_angle_r")
+        want = ref.moment_arms({"knee_angle_r": -q}, muscles=["vasti_r", "hamstrings_r"])
+        for ours, theirs in (("VAS_r", "vasti_r"), ("HAM_r", "hamstrings_r")):
+            got = R[model.muscle_names.index(ours), k]
+            assert got == pytest.approx(want[(theirs, "knee_angle_r")], abs=0.003), (ours, deg)

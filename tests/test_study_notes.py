@@ -6,7 +6,7 @@ import pytest
 from stsbio.study import StudyError, load_study
 from stsbio.study.acceptance import Check, study_checks
 from stsbio.study.definition import STRATEGIES
-from stsbio.study.notes import explaining, notes_html, split_notes
+from stsbio.study.notes import explaining, notes_html, split_notes, summary_and_detail
 from stsbio.study.report import _checks_html
 
 
@@ -21,6 +21,25 @@ def test_notes_split_in_sequence_only():
     page = notes_html("Why: (1) a < b (2) c")
     assert "<p id='note-1'><b>(1)</b> a &lt; b</p>" in page and "id='note-2'" in page
     assert page.startswith("<p>Why:</p>")
+
+
+def test_a_note_leads_with_its_summary_and_folds_its_detail():
+    assert summary_and_detail("short. In detail: long & more") == ("short.", "long & more")
+    assert summary_and_detail("no detail here") == ("no detail here", "")
+    page = notes_html("Why: (1) short one. In detail: the <runs> that tried (2) plain")
+    assert "<p id='note-1'><b>(1)</b> short one.</p>" in page
+    assert ("<details><summary>In detail (4 words)</summary><p>the &lt;runs&gt; that tried"
+            "</p></details>") in page
+    assert "<p id='note-2'><b>(2)</b> plain</p>" in page and page.count("<details>") == 1
+
+
+def test_every_long_sts3d_note_leads_with_a_short_summary():
+    """A reader of the report gets each note's answer in a paragraph, not a page."""
+    _, notes = split_notes(load_study("sts3d").differences)
+    for n, body in notes:
+        summary, detail = summary_and_detail(body)
+        assert len(summary.split()) <= 200, (n, len(summary.split()))
+        assert detail or len(body.split()) <= 200, n
 
 
 def test_explains_must_name_notes_the_text_has(tmp_path):

@@ -13,11 +13,17 @@ The report prints each note as its own paragraph, with an anchor (``#note-2``), 
 each check across conditions the note that explains it, so a failed adaptation check
 points at its reason instead of leaving the reader to search the notes.
 
+A long note can lead with its short answer: the words before ``In detail:`` are printed as
+the note's paragraph, the rest (the evidence, the runs that tried otherwise) folded under
+it, open on a click.
+
 >>> preamble, notes = split_notes("Why: (1) engine (2 cm here). (2) objective")
 >>> preamble, [n for n, _ in notes]
 ('Why:', [1, 2])
 >>> explaining("AS: low seat costs more", {"low seat costs more": 2})
 2
+>>> summary_and_detail("AP uses its arms less. In detail: three searches ...")
+('AP uses its arms less.', 'three searches ...')
 """
 from __future__ import annotations
 
@@ -25,9 +31,10 @@ import html
 import re
 from typing import Mapping, Optional
 
-__all__ = ["split_notes", "notes_html", "explaining", "note_link"]
+__all__ = ["split_notes", "summary_and_detail", "notes_html", "explaining", "note_link"]
 
 _MARK = re.compile(r"\((\d+)\) ")
+DETAIL = "In detail:"
 
 
 def split_notes(text: str) -> tuple:
@@ -50,11 +57,26 @@ def split_notes(text: str) -> tuple:
     return preamble, notes
 
 
+def summary_and_detail(body: str) -> tuple:
+    """``(summary, detail)``: a note's words before its first ``In detail:`` and after it
+    (``""`` where it has none)."""
+    head, marker, rest = body.partition(DETAIL)
+    if not marker:
+        return body.strip(), ""
+    return head.strip(), rest.strip()
+
+
 def notes_html(text: str) -> str:
-    """The notes as paragraphs, each anchored ``note-<n>``."""
+    """The notes as paragraphs, each anchored ``note-<n>``, a note's detail folded under
+    its summary."""
     preamble, notes = split_notes(text)
     parts = [f"<p>{html.escape(preamble)}</p>"] if preamble else []
-    parts += [f"<p id='note-{n}'><b>({n})</b> {html.escape(body)}</p>" for n, body in notes]
+    for n, body in notes:
+        summary, detail = summary_and_detail(body)
+        parts.append(f"<p id='note-{n}'><b>({n})</b> {html.escape(summary)}</p>")
+        if detail:
+            parts.append(f"<details><summary>In detail ({len(detail.split())} words)"
+                         f"</summary><p>{html.escape(detail)}</p></details>")
     return "\n".join(parts)
 
 
