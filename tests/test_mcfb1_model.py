@@ -230,8 +230,8 @@ def test_knee_moment_arms_in_the_rise_match_gait10dof18musc(spec, model, oracle)
     """Where every rise's knee load peaks (the knee flexed 84-102 deg), the vasti's and the
     hamstrings' knee moment arms are gait10dof18musc's (OpenSim 4.6), whose legs H1120 and
     MCFB1 inherit: the knee load's level is not a path of ours.  (Near full extension ours
-    are shorter by up to 1.1 cm: H1120 keeps gait10dof18musc's patellar moving points as
-    straight lines.)"""
+    are shorter by up to 1.1 cm: H1120 fixes the conditional and moving (patellar) points
+    of gait10dof18musc's vasti path.)"""
     ref = oracle("gait10dof18musc.osim")
     base = standing_pose(spec)
     for deg in (60, 90, 100, 110):
