@@ -194,7 +194,12 @@ def test_sts3d_missing_solutions_are_listed(tmp_path):
     across = acc[acc.scope == "study"].set_index("check")["note"]
     assert across["AS: low seat costs more"] == 5 and across["TP: unloading lowers the knee load"] == 6
     assert across["AP: lowest knee load at the normal seat"] == 7
-    assert "<p id='note-7'><b>(7)</b> AC, not AP" in page and "<a href='#note-5'>" in page
+    assert "<p id='note-7'><b>(7)</b> AP&#x27;s knee at the normal seat" in page
+    assert "<a href='#note-5'>" in page
+    # the verdict first: no solution passes its own checks, no check across is judged
+    assert page.index("<h2 id='glance'>At a glance</h2>") < page.index("<h2>Table 3</h2>")
+    assert "<b>0 of 12</b> solutions pass every check of their own" in page
+    assert "Across conditions: no check judged." in page
 
 
 def test_optimize_wiring_warm_starts_and_documents(tmp_path):

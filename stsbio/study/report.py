@@ -43,6 +43,7 @@ from .convergence import search_state
 from .energy_split import energy_split, energy_split_frame, energy_split_html
 from .cross_scores import CHECK_NAME, cross_checks, cross_scores
 from .fitness_terms import fitness_terms
+from .glance import glance_html
 from .knee_peak import KneePeak, knee_peak_frame, knee_peak_html, measure_knee_peaks
 from .notes import explaining, note_link, notes_html
 from .replay import find_solution, replay
@@ -129,6 +130,8 @@ def _page(study, frame, states, checks, across, analyses, figs, wall, searches,
              f"<p>Study <code>{html.escape(str(study.source))}</code>: {len(study.conditions)} "
              f"conditions, {sum(1 for s in states.values() if s.startswith(REPLAYED))} replayed "
              f"(wall time {wall:.0f} s). Thesis values: {html.escape(THESIS_SOURCE)}.</p>",
+             glance_html(checks, across, study.explains,
+                         {k: s for k, s in states.items() if not s.startswith(REPLAYED)}),
              "<h2>Table 3</h2>", table3_html(frame),
              "<p>Metabolic energy: Wang2012, basal included, its work term SCONE's (the "
              "fibers' active force), over the STS motion (thesis 3.6):"
