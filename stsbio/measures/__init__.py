@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Mapping
 
 from .balance import BalanceOverFeet, SeatOffTime
+from .chatter import ActivationChatter
 from .base import Measure, RangePenalty, time_average
 from .effort import CubedMuscleActivation, MotorTorque
 from .loads import ContactForce, FlightTime, GroundReactionForce, JointLoad
@@ -21,7 +22,7 @@ from .wang2012 import Wang2012, muscle_mass, wang2012_rates
 __all__ = ["Measure", "RangePenalty", "MeasureInput", "PelvisHeight", "Survival", "DofRange",
            "CubedMuscleActivation", "MotorTorque", "Wang2012", "JointLoad",
            "GroundReactionForce", "ContactForce", "FlightTime", "BalanceOverFeet", "SeatOffTime",
-           "MuscleActivationRange",
+           "MuscleActivationRange", "ActivationChatter",
            "MEASURE_TYPES", "make_measure", "wang2012_rates", "muscle_mass", "time_average",
            "GRAVITY"]
 
@@ -29,7 +30,7 @@ __all__ = ["Measure", "RangePenalty", "MeasureInput", "PelvisHeight", "Survival"
 MEASURE_TYPES: Mapping[str, type] = {c.kind: c for c in (
     PelvisHeight, Survival, DofRange, CubedMuscleActivation, MotorTorque, Wang2012,
     JointLoad, GroundReactionForce, ContactForce, FlightTime, BalanceOverFeet, SeatOffTime,
-    MuscleActivationRange)}
+    MuscleActivationRange, ActivationChatter)}
 
 
 def make_measure(settings: Mapping) -> Measure:

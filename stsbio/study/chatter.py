@@ -23,10 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Chatter", "activation_chatter", "solution_chatter", "CUTOFF_HZ"]
+from ..measures.chatter import CUTOFF_HZ, fast_part
 
-#: below this the activation's motion is the rise's own; above it, chatter
-CUTOFF_HZ = 3.0
+__all__ = ["Chatter", "activation_chatter", "solution_chatter", "CUTOFF_HZ"]
 
 
 @dataclass(frozen=True)
@@ -48,8 +47,7 @@ def activation_chatter(t, activation, names, start: float, end: float,
     t = np.asarray(t, dtype=float)
     x = np.asarray(activation, dtype=float)
     fs = 1.0 / float(np.median(np.diff(t)))
-    b, a = signal.butter(2, cutoff_hz / (fs / 2))
-    fast = x - signal.filtfilt(b, a, x, axis=0)
+    fast = fast_part(t, x, cutoff_hz)
     w = (t >= start) & (t <= end)
     if w.sum() < 8:
         raise ValueError(f"chatter: {w.sum()} samples in {start:.3f}-{end:.3f} s; need 8")
