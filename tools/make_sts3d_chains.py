@@ -193,10 +193,14 @@ CHAINS = {
     # on its own objective (session 26's AC_normal is curriculum/runs/AC_normal_all_run1)
     "AC_normal": ("init/TP_unloaded_run4_best.par", (
         *_AC_S27,
+        Step("curriculum/runs/AC_normal_all_run3", 60, "init/AC_normal_all_run3_best.par"),
+        # session 36: the reflex chatter charged (ActivationChatter), then searched on
+        Step("curriculum/runs/AC_normal_chatter_run1", 80,
+             "init/AC_normal_chatter_run1_best.par"),
         Step("results/AC_normal", 60, "results/AC_normal/best.par"))),
     "AC_unloaded": ("init/TP_unloaded_run4_best.par", (
         *_AC_S27,
-        Step("results/AC_normal", 60, "init/AC_normal_all_run3_best.par"),
+        Step("curriculum/runs/AC_normal_all_run3", 60, "init/AC_normal_all_run3_best.par"),
         Step("curriculum/runs/AC_unloaded_from_AC_normal_run3", 60,
              "init/AC_unloaded_from_AC_normal_run3_best.par"),
         # session 29: the lean (P1) and both durations searched too
