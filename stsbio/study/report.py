@@ -2,7 +2,8 @@
 
 Layout of the output folder::
 
-    index.html                      the report (tables, checks, figures, notes)
+    index.html                      the report: its verdict first (stsbio.study.glance), then
+                                    tables, checks, figures and notes
     table3.csv  table3.md           Table 3, ours beside the thesis's
     acceptance.csv                  every check, per solution and across conditions (with
                                     the note that explains a check, where one does)
