@@ -112,6 +112,10 @@ CHAINS = {
     # (TP_normal's run 2, session 25's, is curriculum/runs/TP_normal_run2)
     "TP_normal": ("init/AS_normal_stage2_best.par", (
         *_TP_S27, _TP_UNLOADED_RUN7,
+        Step("curriculum/runs/TP_normal_run4", 60, "init/TP_normal_run4_best.par"),
+        # session 36: the reflex chatter charged (ActivationChatter), then searched on
+        Step("curriculum/runs/TP_normal_chatter_run1", 80,
+             "init/TP_normal_chatter_run1_best.par"),
         Step("results/TP_normal", 60, "results/TP_normal/best.par"))),
     "AS_normal": ("init/AS_normal_stage6_best.par", (
         Step("curriculum/runs/AS_normal_run1", 76, "init/AS_normal_run1_best.par",
