@@ -23,7 +23,7 @@ from typing import Mapping, Optional, Sequence
 
 from .notes import explaining, note_link
 
-__all__ = ["glance_html"]
+__all__ = ["glance_html", "across_verdict"]
 
 #: what the checks across conditions are (stsbio.study.acceptance, stsbio.study.cross_scores)
 ACROSS = ("Across conditions (the thesis's adaptation findings; each solution the best on "
@@ -32,6 +32,15 @@ ACROSS = ("Across conditions (the thesis's adaptation findings; each solution th
 
 def _failures(checks) -> list:
     return [c for c in checks if c.passed is False and not c.informational]
+
+
+def across_verdict(across: Sequence, explains: Mapping[str, int]) -> tuple:
+    """``(passed, judged, failures)`` of the checks across conditions: how many pass, how many
+    were judged, and each failed check with the note that explains it (None: no note).  The
+    report's verdict and the log's last lines both say this."""
+    judged = [c for c in across if c.passed is not None]
+    failures = [(c, explaining(c.name, explains)) for c in _failures(judged)]
+    return sum(bool(c.passed) for c in judged), len(judged), failures
 
 
 def _own(checks: Mapping[str, Sequence]) -> tuple:
@@ -53,17 +62,14 @@ def glance_html(checks: Mapping[str, Sequence], across: Sequence,
     why += [f"<a href='#{k}'>{k}</a>: {html.escape(state)}" for k, state in missing.items()]
     items = [f"<b>{passing} of {len(checks) + len(missing)}</b> solutions pass every check "
              "of their own" + (": " + "; ".join(why) + "." if why else ".")]
-    judged = [c for c in across if c.passed is not None]
+    passed, judged, failures = across_verdict(across, explains)
     if judged:
-        fails = []
-        for c in _failures(judged):
-            note = explaining(c.name, explains)
-            fails.append(f"<li>{html.escape(c.name)}: {html.escape(c.value)}"
-                         + (f" ({note_link(note)})" if note else "") + "</li>")
+        fails = [f"<li>{html.escape(c.name)}: {html.escape(c.value)}"
+                 + (f" ({note_link(note)})" if note is not None else "") + "</li>"
+                 for c, note in failures]
         unjudged = [f"<li>{html.escape(c.name)}: not judged ({html.escape(c.value)})</li>"
                     for c in across if c.passed is None and not c.informational]
-        items.append(f"{html.escape(ACROSS)}: <b>{sum(c.passed for c in judged)} of "
-                     f"{len(judged)}</b> checks pass"
+        items.append(f"{html.escape(ACROSS)}: <b>{passed} of {judged}</b> checks pass"
                      + (f"; these fail:<ul>{''.join(fails)}</ul>" if fails else ".")
                      + (f"<ul>{''.join(unjudged)}</ul>" if unjudged else ""))
     else:

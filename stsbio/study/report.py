@@ -44,7 +44,7 @@ from .convergence import search_state
 from .energy_split import energy_split, energy_split_frame, energy_split_html
 from .cross_scores import CHECK_NAME, cross_checks, cross_scores
 from .fitness_terms import fitness_terms
-from .glance import glance_html
+from .glance import across_verdict, glance_html
 from .knee_peak import KneePeak, knee_peak_frame, knee_peak_html, measure_knee_peaks
 from .notes import explaining, note_link, notes_html
 from .replay import find_solution, replay
@@ -358,15 +358,12 @@ def write_study_report(study, out_dir, *, animation: bool = True, fps: float = 2
 def _across_summary(across, explains) -> str:
     """The log's word on the checks across conditions: how many pass, and each failure
     with the note that explains it."""
-    judged = [x for x in across if x.passed is not None]
+    passed, judged, failures = across_verdict(across, explains)
     if not judged:
         return "across conditions: no check judged (each needs its conditions' solutions)"
-    lines = [f"across conditions: {sum(x.passed for x in judged)} of {len(judged)} checks pass"]
-    for x in judged:
-        if not x.passed:
-            note = explaining(x.name, explains)
-            lines.append(f"  FAIL {x.name}: {x.value}"
-                         + (f" (why: note {note})" if note is not None else ""))
+    lines = [f"across conditions: {passed} of {judged} checks pass"]
+    lines += [f"  FAIL {x.name}: {x.value}" + (f" (why: note {note})" if note is not None else "")
+              for x, note in failures]
     return "\n".join(lines)
 
 
