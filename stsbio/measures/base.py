@@ -112,3 +112,12 @@ class Measure:
     # helpers for subclasses
     def _window(self, rec):
         return rec.window(self.start_time, min(self.stop_time, rec.duration))
+
+    def _muscle_columns(self, rec, muscles) -> list:
+        """The record's activation columns of the named muscles (an error naming the
+        measure and the muscles the model lacks)."""
+        names = list(rec.model.muscle_names)
+        missing = [m for m in muscles if m not in names]
+        if missing:
+            raise ValueError(f"measure {self.name!r}: model has no muscle(s) {missing}")
+        return [names.index(m) for m in muscles]

@@ -62,13 +62,10 @@ class ActivationChatter(Measure):
                              f"not {self.cutoff_hz}")
 
     def value(self, rec) -> float:
-        names = list(rec.model.muscle_names)
-        missing = [m for m in self.muscles if m not in names]
-        if missing:
-            raise ValueError(f"measure {self.name!r}: model has no muscle(s) {missing}")
+        cols = self._muscle_columns(rec, self.muscles)
         if rec.t.size < 8 or rec.activation.shape[1] == 0:
             return 0.0
-        cols = [names.index(m) for m in self.muscles] or list(range(len(names)))
-        fast = fast_part(rec.t, rec.activation[:, cols], self.cutoff_hz)
+        x = rec.activation[:, cols] if cols else rec.activation      # none named: every one
+        fast = fast_part(rec.t, x, self.cutoff_hz)
         w = self._window(rec)
         return time_average(rec.t[w], (fast[w] ** 2).mean(axis=1))

@@ -48,11 +48,7 @@ class MuscleActivationRange(Measure):
         check_aggregate(self)
 
     def value(self, rec) -> float:
-        names = list(rec.model.muscle_names)
-        missing = [m for m in self.muscles if m not in names]
-        if missing:
-            raise ValueError(f"measure {self.name!r}: model has no muscle(s) {missing}")
+        cols = self._muscle_columns(rec, self.muscles)
         w = self._window(rec)
-        cols = [names.index(m) for m in self.muscles]
         pen = RangePenalty(self.min, self.max, self.abs_penalty, self.squared_penalty)
         return aggregate(rec.t[w], pen(rec.activation[w][:, cols]).sum(axis=1), self.aggregate)

@@ -31,7 +31,7 @@ ACROSS = ("Across conditions (the thesis's adaptation findings; each solution th
 
 
 def _failures(checks) -> list:
-    return [c for c in checks if c.passed is False and not c.informational]
+    return [c for c in checks if c.passed is False]      # informational checks: passed None
 
 
 def across_verdict(across: Sequence, explains: Mapping[str, int]) -> tuple:
