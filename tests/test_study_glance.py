@@ -9,7 +9,7 @@ OWN = {"AC_normal": [Check("stands", "0.88 m", True, "0.90 m"),
        "AC_low": [Check("stands", "0.88 m", True, "0.89 m"),
                   Check("metabolic energy", "500-2000 J", False, "2140 J")]}
 ACROSS = [Check("AC: low seat costs more", "low > normal", None, "AC_low is not a solution"),
-          Check("AS: low seat costs more", "low > normal", True, "1703 -> 1889 J"),
+          Check("AS: low seat costs more", "low > normal", True, "1712 -> 1889 J"),
           Check("AP: low seat costs more", "low > normal", False, "1771 -> 1717 J"),
           Check("AP: lowest knee load", "AP lowest", False, "AC 6.26, AP 8.03")]
 

@@ -124,7 +124,11 @@ CHAINS = {
         # best of its trail on today's AS_normal.toml (run 2's own best fell short of 0.88 m)
         Step("curriculum/runs/AS_normal_run2", 254, "init/AS_normal_run2_gen199_best.par"),
         Step("curriculum/runs/AS_normal_run3", 111, "init/AS_normal_run3_best.par"),
-        _wide_search("AS_normal"))),   # session 31
+        _wide_search("AS_normal", searched_on=True),   # session 31
+        # session 36: the reflex chatter charged (ActivationChatter), then searched on
+        Step("curriculum/runs/AS_normal_chatter_run1", 60,
+             "init/AS_normal_chatter_run1_best.par"),
+        Step("results/AS_normal", 60, "results/AS_normal/best.par"))),
     "AP_normal": ("init/TP_normal_run1_best.par", (
         Step("curriculum/runs/AP_normal_quiet_run1", 65, "init/AP_normal_quiet_run1_best.par",
              {"quiet_arms": True, "arm_std": 0.1}, True),
