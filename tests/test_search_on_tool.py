@@ -1,0 +1,56 @@
+"""tools/search_on.py: a search on from a shipped solution, set up without hand edits."""
+from __future__ import annotations
+
+import shlex
+from pathlib import Path
+
+import pytest
+
+from stsbio.scenario import load_scenario
+from stsbio.scenario.spec import DEFAULTS
+
+from repo_modules import load
+
+ROOT = Path(__file__).resolve().parents[1]
+#: a shipped solution whose scenario searches part of its parameters ([search])
+RESULTS = ROOT / "studies" / "sts3d" / "results" / "AS_low"
+
+
+def _tool():
+    return load("tools/search_on.py")
+
+
+def test_the_stage_keeps_every_term_and_adds_one(tmp_path):
+    src = load_scenario(RESULTS / "scenario.toml")
+    assert src["search"] != DEFAULTS["search"], "the example needs a [search] section to drop"
+    out = tmp_path / "stage"
+    assert _tool().main([str(RESULTS), str(out), "--name", "AS_low_chatter",
+                         "--measure", "ActivationChatter:chatter:10000",
+                         "--max-generations", "7"]) == 0
+    sc = load_scenario(out / "scenario.toml")
+    assert sc.name == "AS_low_chatter"
+    assert sc["search"] == DEFAULTS["search"]
+    assert sc.path(sc["controller"]["init"]) == out / "start.par"
+    assert (out / "start.par").read_bytes() == (RESULTS / "best.par").read_bytes()
+    assert (sc["optimizer"]["popsize"], sc["optimizer"]["sigma"],
+            sc["optimizer"]["max_generations"]) == (32, 0.01, 7)
+    assert sc.measures[:-1] == src.measures          # every weight as it was
+    assert sc.measures[-1] == {"type": "ActivationChatter", "name": "chatter", "weight": 10000.0}
+    for sec in ("model", "chair", "pose", "simulation", "robust"):
+        assert sc[sec] == src[sec], sec
+    command = shlex.split((out / "command.txt").read_text().splitlines()[-1])
+    assert command[:5] == ["python", "-m", "stsbio", "optimize", "scenario.toml"]
+    assert command[command.index("--max-generations") + 1] == "7"
+
+
+def test_a_name_taken_or_a_bad_term_is_refused(tmp_path):
+    tool = _tool()
+    taken = next(m["name"] for m in load_scenario(RESULTS / "scenario.toml").measures
+                 if "name" in m)
+    with pytest.raises(SystemExit, match="already has a measure named"):
+        tool.main([str(RESULTS), str(tmp_path / "a"), "--measure", f"Wang2012:{taken}:1"])
+    with pytest.raises(SystemExit):
+        tool.main([str(RESULTS), str(tmp_path / "b"), "--measure", "ActivationChatter:10000"])
+    with pytest.raises(SystemExit, match="no such file"):
+        tool.main([str(tmp_path), str(tmp_path / "c")])
+    assert not (tmp_path / "a").exists()
