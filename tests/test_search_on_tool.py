@@ -54,3 +54,16 @@ def test_a_name_taken_or_a_bad_term_is_refused(tmp_path):
     with pytest.raises(SystemExit, match="no such file"):
         tool.main([str(tmp_path), str(tmp_path / "c")])
     assert not (tmp_path / "a").exists()
+
+
+def test_the_objective_after_a_stage_starts_from_the_stage_best(tmp_path):
+    stage_best = tmp_path / "stage_best.par"
+    stage_best.write_text((ROOT / "studies" / "sts3d" / "init" / "AS_low_prefinal_best.par")
+                          .read_text())
+    out = tmp_path / "after"
+    _tool().main([str(RESULTS), str(out), "--start", str(stage_best)])
+    sc = load_scenario(out / "scenario.toml")
+    assert sc.name == "AS_low_searched_on"
+    assert sc.measures == load_scenario(RESULTS / "scenario.toml").measures
+    assert (out / "start.par").read_bytes() == stage_best.read_bytes()
+    assert str(stage_best) in (out / "command.txt").read_text()

@@ -2,11 +2,12 @@
 
     python tools/search_on.py studies/sts3d/results/AP_normal OUT \
         [--name AP_normal_chatter] [--measure ActivationChatter:chatter:10000] \
-        [--popsize 32] [--sigma 0.01] [--max-generations 60]
+        [--popsize 32] [--sigma 0.01] [--max-generations 60] [--start PAR]
 
 It writes OUT/scenario.toml: the results folder's scenario with its ``[search]`` section
 dropped (every parameter searched, the arms too), its controller started from
-OUT/start.par (a copy of the folder's best.par), the optimizer's population, step and
+OUT/start.par (a copy of the folder's best.par, or of ``--start``: the objective searched
+on from a stage's best), the optimizer's population, step and
 generation limit set, and each ``--measure TYPE:NAME:WEIGHT`` added as a term (a shaping
 stage, such as session 36's reflex-chatter stage).  Every other measure is kept as it is.
 OUT/command.txt gets the exact ``stsbio optimize`` command that runs it, resumable; run it
@@ -62,8 +63,9 @@ def main(argv=None) -> int:
     ap.add_argument("--popsize", type=int, default=32)
     ap.add_argument("--sigma", type=float, default=0.01)
     ap.add_argument("--max-generations", type=int, default=60)
+    ap.add_argument("--start", type=Path, help="the start (default: the folder's best.par)")
     args = ap.parse_args(argv)
-    best = args.results / "best.par"
+    best = args.start or args.results / "best.par"
     if not best.is_file():
         raise SystemExit(f"{best}: no such file (a results folder has best.par)")
     if (args.out / "scenario.toml").exists():
@@ -79,7 +81,7 @@ def main(argv=None) -> int:
                "--sigma", str(args.sigma), "--max-generations", str(args.max_generations),
                "--init", "start.par", "--score-start"]
     (args.out / "command.txt").write_text(
-        f"# from {args.results} (start.par = its best.par), in this folder:\n"
+        f"# {args.results}'s objective from {best} (start.par), in this folder:\n"
         f"{shlex.join(command)}\n")
     print(f"{args.out / 'scenario.toml'}: {name}; run it: cd {args.out} && {shlex.join(command)}")
     return 0
