@@ -136,7 +136,11 @@ CHAINS = {
         Step("curriculum/runs/AP_normal_run2", 299, "init/AP_normal_run2_best.par"),  # searched on
         _wide_search("AP_normal", searched_on=True),   # session 31
         # session 34: searched on, every parameter (150 generations)
-        Step("results/AP_normal", 150, "results/AP_normal/best.par"))),
+        Step("curriculum/runs/AP_normal_run3", 150, "init/AP_normal_run3_best.par"),
+        # session 37: the reflex chatter charged (ActivationChatter), then searched on
+        Step("curriculum/runs/AP_normal_chatter_run1", 70,
+             "init/AP_normal_chatter_run1_best.par"),
+        Step("results/AP_normal", 60, "results/AP_normal/best.par"))),
     "TP_unloaded": ("init/AS_normal_stage2_best.par", (
         *_TP_S27, _TP_UNLOADED_RUN7,
         # session 28: a shaping stage (the mass centre over the feet), then the objective
