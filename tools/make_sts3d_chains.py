@@ -216,7 +216,11 @@ CHAINS = {
         Step("curriculum/runs/AC_unloaded_from_AC_normal_run3", 60,
              "init/AC_unloaded_from_AC_normal_run3_best.par"),
         # session 29: the lean (P1) and both durations searched too
-        Step("results/AC_unloaded", 400, "results/AC_unloaded/best.par"))),
+        Step("curriculum/runs/AC_unloaded_lean_run1", 400, "init/AC_unloaded_lean_run1_best.par"),
+        # session 37: the reflex chatter charged (ActivationChatter), then searched on
+        Step("curriculum/runs/AC_unloaded_chatter_run1", 60,
+             "init/AC_unloaded_chatter_run1_best.par"),
+        Step("results/AC_unloaded", 60, "results/AC_unloaded/best.par"))),
     # AS from AP_low's run 4 (a low-seat rise with no arm support; run 1 resumed twice)
     "AS_low": ("init/AP_low_from_TP_run4_best.par", (
         Step("curriculum/runs/AS_low_from_AP_run1", 247, "init/AS_low_from_AP_run1_best.par"),
