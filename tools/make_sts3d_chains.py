@@ -105,17 +105,29 @@ _AC_S27 = (
     Step("curriculum/runs/AC_unloaded_from_AC_normal_run2", 60,
          "init/AC_unloaded_from_AC_normal_run2_best.par"))
 
+#: TP_unloaded's chain to its session-37 solution, from which TP_normal was searched too
+_TP_UNLOADED_S37 = (
+    *_TP_S27, _TP_UNLOADED_RUN7,
+    # session 28: a shaping stage (the mass centre over the feet), then the objective
+    Step("curriculum/runs/TP_unloaded_lean_over_feet_run2", 40,
+         "init/TP_unloaded_lean2_best.par"),
+    Step("curriculum/runs/TP_unloaded_run8", 100, "init/TP_unloaded_run8_best.par"),
+    _wide_search("TP_unloaded", searched_on=True),   # session 30
+    # session 37: the reflex chatter charged (ActivationChatter), then searched on
+    Step("curriculum/runs/TP_unloaded_chatter_run1", 60,
+         "init/TP_unloaded_chatter_run1_best.par"),
+    Step("results/TP_unloaded", 60, "results/TP_unloaded/best.par"))
+
 #: solution -> (root start, the steps in order; the last is the solution's own run)
 CHAINS = {
     # TP_normal and TP_unloaded (session 27): the normal-seat and unloaded searches
     # alternated from the other's newest best until each scored best on its own objective
     # (TP_normal's run 2, session 25's, is curriculum/runs/TP_normal_run2)
+    # session 37: TP_normal searched from TP_unloaded's newest best (session 36's TP_normal,
+    # curriculum/runs/TP_normal_run5, came from session 27's TP_unloaded run 7 by way of
+    # curriculum/runs/TP_normal_run4 and TP_normal_chatter_run1)
     "TP_normal": ("init/AS_normal_stage2_best.par", (
-        *_TP_S27, _TP_UNLOADED_RUN7,
-        Step("curriculum/runs/TP_normal_run4", 60, "init/TP_normal_run4_best.par"),
-        # session 36: the reflex chatter charged (ActivationChatter), then searched on
-        Step("curriculum/runs/TP_normal_chatter_run1", 80,
-             "init/TP_normal_chatter_run1_best.par"),
+        *_TP_UNLOADED_S37,
         Step("results/TP_normal", 60, "results/TP_normal/best.par"))),
     "AS_normal": ("init/AS_normal_stage6_best.par", (
         Step("curriculum/runs/AS_normal_run1", 76, "init/AS_normal_run1_best.par",
@@ -141,13 +153,7 @@ CHAINS = {
         Step("curriculum/runs/AP_normal_chatter_run1", 70,
              "init/AP_normal_chatter_run1_best.par"),
         Step("results/AP_normal", 60, "results/AP_normal/best.par"))),
-    "TP_unloaded": ("init/AS_normal_stage2_best.par", (
-        *_TP_S27, _TP_UNLOADED_RUN7,
-        # session 28: a shaping stage (the mass centre over the feet), then the objective
-        Step("curriculum/runs/TP_unloaded_lean_over_feet_run2", 40,
-             "init/TP_unloaded_lean2_best.par"),
-        Step("curriculum/runs/TP_unloaded_run8", 100, "init/TP_unloaded_run8_best.par"),
-        _wide_search("TP_unloaded"))),   # session 30
+    "TP_unloaded": ("init/AS_normal_stage2_best.par", _TP_UNLOADED_S37),
     "AS_unloaded": ("init/AS_normal_run1_best.par", (
         Step("curriculum/runs/AS_unloaded_run1", 198, "init/AS_unloaded_run1_best.par"),
         Step("curriculum/runs/AS_unloaded_run2", 44, "init/AS_unloaded_run2_best.par",
