@@ -176,7 +176,11 @@ CHAINS = {
              {"scale": {r"^P2\.RF[.-]": 0.5}, "states": ["P2"]}, True),
         _wide_search("AP_unloaded", searched_on=True),   # session 31
         # session 35: searched on, every parameter (80 generations)
-        Step("results/AP_unloaded", 80, "results/AP_unloaded/best.par"))),
+        Step("curriculum/runs/AP_unloaded_run8", 80, "init/AP_unloaded_run8_best.par"),
+        # session 37: the reflex chatter charged (ActivationChatter), then searched on
+        Step("curriculum/runs/AP_unloaded_chatter_run1", 60,
+             "init/AP_unloaded_chatter_run1_best.par"),
+        Step("results/AP_unloaded", 60, "results/AP_unloaded/best.par"))),
     "TP_low": ("init/TP_low_r4140_restand_best.par", (
         Step("curriculum/runs/TP_low_r4140_balance3_run1", 28,
              "init/TP_low_r4140_balance3_best.par", {"states": ["P3"], "std": TRUNK}, True),
