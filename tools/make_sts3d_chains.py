@@ -209,7 +209,10 @@ CHAINS = {
         Step("curriculum/runs/AP_low_from_TP_peak_run1", 80,
              "init/AP_low_from_TP_peak_best.par"),   # peak
         # session 32: the lean and rise searched wider (population 48, the arms held)
-        Step("results/AP_low", 50, "results/AP_low/best.par"))),
+        Step("curriculum/runs/AP_low_wide48_run1", 50, "init/AP_low_wide48_run1_best.par"),
+        # session 37: the reflex chatter charged (ActivationChatter), then searched on
+        Step("curriculum/runs/AP_low_chatter_run1", 60, "init/AP_low_chatter_run1_best.par"),
+        Step("results/AP_low", 40, "results/AP_low/best.par"))),
     # AC_normal and AC_unloaded (session 27): from session 15's AC_unloaded, the normal-seat
     # and unloaded searches alternated from the other's newest best until each scored best
     # on its own objective (session 26's AC_normal is curriculum/runs/AC_normal_all_run1)
