@@ -22,6 +22,7 @@ import shutil
 import sys
 from pathlib import Path
 
+from stsbio.atomic import atomic_write_text
 from stsbio.scenario import load_scenario
 from stsbio.scenario.spec import DEFAULTS
 
@@ -75,14 +76,14 @@ def main(argv=None) -> int:
                               args.max_generations)
     args.out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(best, args.out / "start.par")
-    (args.out / "scenario.toml").write_text(text)
+    atomic_write_text(args.out / "scenario.toml", text)
     command = ["python", "-m", "stsbio", "optimize", "scenario.toml", "--out", "run",
                "--seeds", "1", "--workers", "2", "--resume", "--popsize", str(args.popsize),
                "--sigma", str(args.sigma), "--max-generations", str(args.max_generations),
                "--init", "start.par", "--score-start"]
-    (args.out / "command.txt").write_text(
-        f"# {args.results}'s objective from {best} (start.par), in this folder:\n"
-        f"{shlex.join(command)}\n")
+    atomic_write_text(args.out / "command.txt",
+                      f"# {args.results}'s objective from {best} (start.par), in this folder:\n"
+                      f"{shlex.join(command)}\n")
     print(f"{args.out / 'scenario.toml'}: {name}; run it: cd {args.out} && {shlex.join(command)}")
     return 0
 
