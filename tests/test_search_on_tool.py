@@ -1,6 +1,7 @@
 """tools/search_on.py: a search on from a shipped solution, set up without hand edits."""
 from __future__ import annotations
 
+import argparse
 import shlex
 from pathlib import Path
 
@@ -67,3 +68,21 @@ def test_the_objective_after_a_stage_starts_from_the_stage_best(tmp_path):
     assert sc.measures == load_scenario(RESULTS / "scenario.toml").measures
     assert (out / "start.par").read_bytes() == stage_best.read_bytes()
     assert str(stage_best) in (out / "command.txt").read_text()
+
+
+def test_a_term_takes_the_measure_s_own_options(tmp_path):
+    tool = _tool()
+    spec = tool.measure_spec("PelvisHeight:rise_through:1000:min_height=0.925,start_time=1.55,"
+                             "aggregate=max")
+    assert spec == {"type": "PelvisHeight", "name": "rise_through", "weight": 1000.0,
+                    "min_height": 0.925, "start_time": 1.55, "aggregate": "max"}
+    for bad in ("PelvisHeight:h:1:min_height", "PelvisHeight:h:1:weight=2",
+                "PelvisHeight:h:1:no_such_key=1", "NoSuchMeasure:h:1"):
+        with pytest.raises(argparse.ArgumentTypeError):
+            tool.measure_spec(bad)
+    out = tmp_path / "stage"
+    tool.main([str(RESULTS), str(out), "--measure",
+               "PelvisHeight:rise_through:1000:min_height=0.925,start_time=1.55"])
+    assert load_scenario(out / "scenario.toml").measures[-1] == {
+        "type": "PelvisHeight", "name": "rise_through", "weight": 1000.0,
+        "min_height": 0.925, "start_time": 1.55}

@@ -2,14 +2,16 @@
 
     python tools/search_on.py studies/sts3d/results/AP_normal OUT \
         [--name AP_normal_chatter] [--measure ActivationChatter:chatter:10000] \
+        [--measure PelvisHeight:rise_through:1000:min_height=0.925,start_time=1.55] \
         [--popsize 32] [--sigma 0.01] [--max-generations 60] [--start PAR]
 
 It writes OUT/scenario.toml: the results folder's scenario with its ``[search]`` section
 dropped (every parameter searched, the arms too), its controller started from
 OUT/start.par (a copy of the folder's best.par, or of ``--start``: the objective searched
 on from a stage's best), the optimizer's population, step and
-generation limit set, and each ``--measure TYPE:NAME:WEIGHT`` added as a term (a shaping
-stage, such as session 36's reflex-chatter stage).  Every other measure is kept as it is.
+generation limit set, and each ``--measure TYPE:NAME:WEIGHT[:KEY=VALUE,...]`` added as a
+term (a shaping stage, such as session 36's reflex-chatter stage; the options are the
+measure's own keys).  Every other measure is kept as it is.
 OUT/command.txt gets the exact ``stsbio optimize`` command that runs it, resumable; run it
 from OUT.  The recipe was done by hand before (curriculum/runs/README.md), where an edit of
 one weight once changed another's.
@@ -23,19 +25,40 @@ import sys
 from pathlib import Path
 
 from stsbio.atomic import atomic_write_text
+from stsbio.measures import make_measure
 from stsbio.scenario import load_scenario
 from stsbio.scenario.spec import DEFAULTS
 
 
+def _option_value(text: str):
+    """A measure option's value: a number where it reads as one, else the text."""
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
 def measure_spec(text: str) -> dict:
-    """``TYPE:NAME:WEIGHT`` as a measure table."""
+    """``TYPE:NAME:WEIGHT[:KEY=VALUE,...]`` as a measure table (the options are the
+    measure's own keys, e.g. ``PelvisHeight:rise_through:1000:min_height=0.925,start_time=1.55``)."""
     parts = text.split(":")
     try:
-        if len(parts) != 3 or not all(parts[:2]):
+        if len(parts) not in (3, 4) or not all(parts[:2]):
             raise ValueError
-        return {"type": parts[0], "name": parts[1], "weight": float(parts[2])}
+        spec = {"type": parts[0], "name": parts[1], "weight": float(parts[2])}
+        for item in (parts[3].split(",") if len(parts) == 4 else ()):
+            key, sep, value = item.partition("=")
+            if not sep or not key or not value or key in spec:
+                raise ValueError
+            spec[key] = _option_value(value)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected TYPE:NAME:WEIGHT, got {text!r}") from None
+        raise argparse.ArgumentTypeError(
+            f"expected TYPE:NAME:WEIGHT[:KEY=VALUE,...], got {text!r}") from None
+    try:
+        make_measure(spec)                  # an unknown type or key fails here, not in the run
+    except (TypeError, ValueError) as e:
+        raise argparse.ArgumentTypeError(f"{text!r}: {e}") from None
+    return spec
 
 
 def search_on_scenario(results: Path, name: str, measures: list[dict], popsize: int,
@@ -60,7 +83,7 @@ def main(argv=None) -> int:
     ap.add_argument("out", type=Path, help="the new run's folder (made; must not hold a scenario)")
     ap.add_argument("--name", help="the scenario's name (default: <folder>_searched_on)")
     ap.add_argument("--measure", type=measure_spec, action="append", default=[],
-                    help="a term to add, TYPE:NAME:WEIGHT (repeatable)")
+                    help="a term to add, TYPE:NAME:WEIGHT[:KEY=VALUE,...] (repeatable)")
     ap.add_argument("--popsize", type=int, default=32)
     ap.add_argument("--sigma", type=float, default=0.01)
     ap.add_argument("--max-generations", type=int, default=60)
