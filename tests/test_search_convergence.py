@@ -85,3 +85,14 @@ def test_the_shipped_solutions_report_how_their_runs_stopped():
     assert states["TP_normal"].stop_reason == "max_generations"
     assert states["AC_normal"].stop_reason == "max_generations"
     assert not any(s.converged for s in states.values())
+
+
+def test_a_run_whose_scored_start_stayed_best_says_so():
+    # --score-start: status.json's best_generation is -1 when no candidate beat the start
+    st = SearchState(generations=40, best_generation=-1, stop_reason="max_generations",
+                     sigma_start=0.0102, sigma_end=0.008, progress=0.003, progress_window=30,
+                     min_progress=1e-4, min_progress_window=500)
+    text = st.describe()
+    assert text.startswith("last run stopped at its generation limit after 40 generations "
+                           "(its start the best, none better in its 40)")
+    assert "-1" not in text.split(";")[0]

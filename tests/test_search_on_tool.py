@@ -13,8 +13,9 @@ from stsbio.scenario.spec import DEFAULTS
 from repo_modules import load
 
 ROOT = Path(__file__).resolve().parents[1]
-#: a shipped solution whose scenario searches part of its parameters ([search])
-RESULTS = ROOT / "studies" / "sts3d" / "results" / "AS_low"
+#: a results folder whose scenario searches part of its parameters ([search]): session 32's
+#: AS_low, shipped until session 38
+RESULTS = ROOT / "studies" / "sts3d" / "curriculum" / "runs" / "AS_low_arms_run1"
 
 
 def _tool():
@@ -64,7 +65,7 @@ def test_the_objective_after_a_stage_starts_from_the_stage_best(tmp_path):
     out = tmp_path / "after"
     _tool().main([str(RESULTS), str(out), "--start", str(stage_best)])
     sc = load_scenario(out / "scenario.toml")
-    assert sc.name == "AS_low_searched_on"
+    assert sc.name == f"{RESULTS.name}_searched_on"
     assert sc.measures == load_scenario(RESULTS / "scenario.toml").measures
     assert (out / "start.par").read_bytes() == stage_best.read_bytes()
     assert str(stage_best) in (out / "command.txt").read_text()

@@ -241,7 +241,9 @@ CHAINS = {
              "init/AS_low_from_AP_upright_best.par"),   # upright
         # session 32: every state's arm parameters searched, the rest held ([search] in
         # the run's scenario.toml)
-        Step("results/AS_low", 120, "results/AS_low/best.par"))),
+        Step("curriculum/runs/AS_low_arms_run1", 120, "init/AS_low_arms_run1_best.par"),
+        # sessions 37-38: the reflex chatter charged, then searched on
+        *_chatter_stage("AS_low", 50, 40))),
     # AC_normal's solution down AC's seat ladder to 0.445 m (its root), then the seat lowered
     # under one search to 0.4368 m, the feet drawn back under the seat (feet, feet3, feet4:
     # down to the study's 0.414 m), restarts there from the search's mean (feet5, feet6)

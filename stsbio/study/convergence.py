@@ -42,11 +42,14 @@ class SearchState:
                "max_generations": "stopped at its generation limit"}.get(
             self.stop_reason, f"stopped ({self.stop_reason})")
         since = self.generations - 1 - self.best_generation
+        # best_generation -1: the scored start (--score-start) stayed the best
+        best = (f"its start the best, none better in its {self.generations}"
+                if self.best_generation < 0 else
+                f"best at {self.best_generation}" + (f", none better in the {since} after it"
+                                                     if since > 0 else ""))
         text = ("final run (effort alone, every other term held), " if self.final_run
-                else "") + (f"last run {how} after {self.generations} generations (best at "
-                f"{self.best_generation}" + (f", none better in the {since} after it"
-                                             if since > 0 else "")
-                + f"); sigma {self.sigma_start:.3g} -> {self.sigma_end:.3g}")
+                else "") + (f"last run {how} after {self.generations} generations ({best}"
+                f"); sigma {self.sigma_start:.3g} -> {self.sigma_end:.3g}")
         if math.isfinite(self.progress):
             text += (f"; the trend of its generations' best over the last "
                      f"{self.progress_window}: {-100 * self.progress:+.1f} %")
