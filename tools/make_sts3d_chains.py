@@ -69,14 +69,20 @@ def _wide_search(solution: str, searched_on: bool = False) -> Step:
     return Step(f"results/{solution}", 80, f"results/{solution}/best.par")
 
 
-def _chatter_stage(solution: str, generations: int, own_generations: int) -> tuple:
-    """Sessions 36-37's last two steps of a chain: the solution's objective plus an
-    ``ActivationChatter`` term (curriculum/runs/<S>_chatter_run1, its best kept as
-    ``init/<S>_chatter_run1_best.par``), then its own objective from that best, the
-    shipped ``results/<S>`` (tools/search_on.py writes both runs)."""
-    return (Step(f"curriculum/runs/{solution}_chatter_run1", generations,
-                 f"init/{solution}_chatter_run1_best.par"),
-            Step(f"results/{solution}", own_generations, f"results/{solution}/best.par"))
+def _shaping_stage(solution: str, generations: int, own_generations: int,
+                   term: str = "chatter", searched_on: bool = False) -> tuple:
+    """Sessions 36-38's two steps of a chain: the solution's objective plus a shaping term
+    (``chatter``: an ``ActivationChatter`` term; ``seat_off``: SeatOffTime charged more;
+    curriculum/runs/<S>_<term>_run1, its best kept as ``init/<S>_<term>_run1_best.par``),
+    then its own objective from that best, the shipped ``results/<S>`` (tools/search_on.py
+    writes both runs).  Once that solution was searched on again, its run moved to
+    ``curriculum/runs/<S>_after_<term>_run1`` with its best kept as
+    ``init/<S>_after_<term>_run1_best.par``."""
+    own = (Step(f"curriculum/runs/{solution}_after_{term}_run1", own_generations,
+                f"init/{solution}_after_{term}_run1_best.par") if searched_on else
+           Step(f"results/{solution}", own_generations, f"results/{solution}/best.par"))
+    return (Step(f"curriculum/runs/{solution}_{term}_run1", generations,
+                 f"init/{solution}_{term}_run1_best.par"), own)
 
 
 #: TP's runs before session 27's last two: TP_normal's first run, the knee penalty's runs to
@@ -124,7 +130,7 @@ _TP_UNLOADED_S37 = (
     Step("curriculum/runs/TP_unloaded_run8", 100, "init/TP_unloaded_run8_best.par"),
     _wide_search("TP_unloaded", searched_on=True),   # session 30
     # session 37: the reflex chatter charged, then searched on
-    *_chatter_stage("TP_unloaded", 60, 60))
+    *_shaping_stage("TP_unloaded", 60, 60))
 
 #: solution -> (root start, the steps in order; the last is the solution's own run)
 CHAINS = {
@@ -146,7 +152,7 @@ CHAINS = {
         Step("curriculum/runs/AS_normal_run3", 111, "init/AS_normal_run3_best.par"),
         _wide_search("AS_normal", searched_on=True),   # session 31
         # session 36: the reflex chatter charged, then searched on
-        *_chatter_stage("AS_normal", 60, 60))),
+        *_shaping_stage("AS_normal", 60, 60))),
     "AP_normal": ("init/TP_normal_run1_best.par", (
         Step("curriculum/runs/AP_normal_quiet_run1", 65, "init/AP_normal_quiet_run1_best.par",
              {"quiet_arms": True, "arm_std": 0.1}, True),
@@ -156,7 +162,9 @@ CHAINS = {
         # session 34: searched on, every parameter (150 generations)
         Step("curriculum/runs/AP_normal_run3", 150, "init/AP_normal_run3_best.par"),
         # session 37: the reflex chatter charged, then searched on
-        *_chatter_stage("AP_normal", 70, 60))),
+        *_shaping_stage("AP_normal", 70, 60, searched_on=True),
+        # session 38: the seat-off time charged more, then searched on
+        *_shaping_stage("AP_normal", 40, 40, term="seat_off"))),
     "TP_unloaded": ("init/AS_normal_stage2_best.par", _TP_UNLOADED_S37),
     "AS_unloaded": ("init/AS_normal_run1_best.par", (
         Step("curriculum/runs/AS_unloaded_run1", 198, "init/AS_unloaded_run1_best.par"),
@@ -182,7 +190,7 @@ CHAINS = {
         # session 35: searched on, every parameter (80 generations)
         Step("curriculum/runs/AP_unloaded_run8", 80, "init/AP_unloaded_run8_best.par"),
         # session 37: the reflex chatter charged, then searched on
-        *_chatter_stage("AP_unloaded", 60, 60))),
+        *_shaping_stage("AP_unloaded", 60, 60))),
     "TP_low": ("init/TP_low_r4140_restand_best.par", (
         Step("curriculum/runs/TP_low_r4140_balance3_run1", 28,
              "init/TP_low_r4140_balance3_best.par", {"states": ["P3"], "std": TRUNK}, True),
@@ -213,7 +221,7 @@ CHAINS = {
         # session 32: the lean and rise searched wider (population 48, the arms held)
         Step("curriculum/runs/AP_low_wide48_run1", 50, "init/AP_low_wide48_run1_best.par"),
         # session 37: the reflex chatter charged, then searched on
-        *_chatter_stage("AP_low", 60, 40))),
+        *_shaping_stage("AP_low", 60, 40))),
     # AC_normal and AC_unloaded (session 27): from session 15's AC_unloaded, the normal-seat
     # and unloaded searches alternated from the other's newest best until each scored best
     # on its own objective (session 26's AC_normal is curriculum/runs/AC_normal_all_run1)
@@ -221,7 +229,7 @@ CHAINS = {
         *_AC_S27,
         Step("curriculum/runs/AC_normal_all_run3", 60, "init/AC_normal_all_run3_best.par"),
         # session 36: the reflex chatter charged, then searched on
-        *_chatter_stage("AC_normal", 80, 60))),
+        *_shaping_stage("AC_normal", 80, 60))),
     "AC_unloaded": ("init/TP_unloaded_run4_best.par", (
         *_AC_S27,
         Step("curriculum/runs/AC_normal_all_run3", 60, "init/AC_normal_all_run3_best.par"),
@@ -230,7 +238,7 @@ CHAINS = {
         # session 29: the lean (P1) and both durations searched too
         Step("curriculum/runs/AC_unloaded_lean_run1", 400, "init/AC_unloaded_lean_run1_best.par"),
         # session 37: the reflex chatter charged, then searched on
-        *_chatter_stage("AC_unloaded", 60, 60))),
+        *_shaping_stage("AC_unloaded", 60, 60))),
     # AS from AP_low's run 4 (a low-seat rise with no arm support; run 1 resumed twice)
     "AS_low": ("init/AP_low_from_TP_run4_best.par", (
         Step("curriculum/runs/AS_low_from_AP_run1", 247, "init/AS_low_from_AP_run1_best.par"),
@@ -243,7 +251,7 @@ CHAINS = {
         # the run's scenario.toml)
         Step("curriculum/runs/AS_low_arms_run1", 120, "init/AS_low_arms_run1_best.par"),
         # sessions 37-38: the reflex chatter charged, then searched on
-        *_chatter_stage("AS_low", 50, 40))),
+        *_shaping_stage("AS_low", 50, 40))),
     # AC_normal's solution down AC's seat ladder to 0.445 m (its root), then the seat lowered
     # under one search to 0.4368 m, the feet drawn back under the seat (feet, feet3, feet4:
     # down to the study's 0.414 m), restarts there from the search's mean (feet5, feet6)
