@@ -206,7 +206,10 @@ CHAINS = {
         # session 32: the lean and rise searched wider (population 48, the arms held)
         Step("curriculum/runs/TP_low_wide48_run1", 50, "init/TP_low_wide48_best.par"),
         # session 34: searched on, every parameter (100 generations)
-        Step("results/TP_low", 100, "results/TP_low/best.par"))),
+        Step("curriculum/runs/TP_low_searched_on_run1", 100,
+             "init/TP_low_searched_on_run1_best.par"),
+        # session 38: the reflex chatter charged, then searched on
+        *_shaping_stage("TP_low", 60, 60))),
     # AP from TP_low's rise (the strategy transfer, tools/make_sts3d_scenarios.py
     # TRANSFER_STAGES); run 1 (the forearms on the thighs) was a dead end, run 2 restarted
     "AP_low": ("init/TP_low_r4140_ground2_best.par", (
