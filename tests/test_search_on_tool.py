@@ -77,6 +77,7 @@ def test_a_term_takes_the_measure_s_own_options(tmp_path):
                              "aggregate=max")
     assert spec == {"type": "PelvisHeight", "name": "rise_through", "weight": 1000.0,
                     "min_height": 0.925, "start_time": 1.55, "aggregate": "max"}
+    assert tool.measure_spec("Wang2012:e:1:include_basal=false")["include_basal"] is False
     for bad in ("PelvisHeight:h:1:min_height", "PelvisHeight:h:1:weight=2",
                 "PelvisHeight:h:1:no_such_key=1", "NoSuchMeasure:h:1"):
         with pytest.raises(argparse.ArgumentTypeError):

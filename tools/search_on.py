@@ -31,7 +31,10 @@ from stsbio.scenario.spec import DEFAULTS
 
 
 def _option_value(text: str):
-    """A measure option's value: a number where it reads as one, else the text."""
+    """A measure option's value: ``true``/``false`` a bool, a number where it reads as one,
+    else the text (a list-valued option, such as ``muscles``, is not written this way)."""
+    if text in ("true", "false"):
+        return text == "true"
     try:
         return float(text)
     except ValueError:
