@@ -241,7 +241,9 @@ CHAINS = {
         # session 29: the lean (P1) and both durations searched too
         Step("curriculum/runs/AC_unloaded_lean_run1", 400, "init/AC_unloaded_lean_run1_best.par"),
         # session 37: the reflex chatter charged, then searched on
-        *_shaping_stage("AC_unloaded", 60, 60))),
+        *_shaping_stage("AC_unloaded", 60, 60, searched_on=True),
+        # session 38: the seat-off time charged more, then searched on
+        *_shaping_stage("AC_unloaded", 40, 40, term="seat_off"))),
     # AS from AP_low's run 4 (a low-seat rise with no arm support; run 1 resumed twice)
     "AS_low": ("init/AP_low_from_TP_run4_best.par", (
         Step("curriculum/runs/AS_low_from_AP_run1", 247, "init/AS_low_from_AP_run1_best.par"),
