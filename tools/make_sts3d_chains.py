@@ -232,7 +232,9 @@ CHAINS = {
         *_AC_S27,
         Step("curriculum/runs/AC_normal_all_run3", 60, "init/AC_normal_all_run3_best.par"),
         # session 36: the reflex chatter charged, then searched on
-        *_shaping_stage("AC_normal", 80, 60))),
+        *_shaping_stage("AC_normal", 80, 60, searched_on=True),
+        # session 38: the seat-off time charged more, then searched on
+        *_shaping_stage("AC_normal", 40, 40, term="seat_off"))),
     "AC_unloaded": ("init/TP_unloaded_run4_best.par", (
         *_AC_S27,
         Step("curriculum/runs/AC_normal_all_run3", 60, "init/AC_normal_all_run3_best.par"),
