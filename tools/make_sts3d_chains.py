@@ -130,7 +130,7 @@ _TP_UNLOADED_S37 = (
     Step("curriculum/runs/TP_unloaded_run8", 100, "init/TP_unloaded_run8_best.par"),
     _wide_search("TP_unloaded", searched_on=True),   # session 30
     # session 37: the reflex chatter charged, then searched on
-    *_shaping_stage("TP_unloaded", 60, 60))
+    *_shaping_stage("TP_unloaded", 60, 60, searched_on=True))
 
 #: solution -> (root start, the steps in order; the last is the solution's own run)
 CHAINS = {
@@ -165,7 +165,9 @@ CHAINS = {
         *_shaping_stage("AP_normal", 70, 60, searched_on=True),
         # session 38: the seat-off time charged more, then searched on
         *_shaping_stage("AP_normal", 40, 40, term="seat_off"))),
-    "TP_unloaded": ("init/AS_normal_stage2_best.par", _TP_UNLOADED_S37),
+    "TP_unloaded": ("init/AS_normal_stage2_best.par", (
+        *_TP_UNLOADED_S37,
+        *_shaping_stage("TP_unloaded", 40, 40, term="seat_off"))),   # session 39
     "AS_unloaded": ("init/AS_normal_run1_best.par", (
         Step("curriculum/runs/AS_unloaded_run1", 198, "init/AS_unloaded_run1_best.par"),
         Step("curriculum/runs/AS_unloaded_run2", 44, "init/AS_unloaded_run2_best.par",
