@@ -71,8 +71,9 @@ def _wide_search(solution: str, searched_on: bool = False) -> Step:
 
 def _shaping_stage(solution: str, generations: int, own_generations: int,
                    term: str = "chatter", searched_on: bool = False) -> tuple:
-    """Sessions 36-38's two steps of a chain: the solution's objective plus a shaping term
+    """Sessions 36-39's two steps of a chain: the solution's objective plus a shaping term
     (``chatter``: an ``ActivationChatter`` term; ``seat_off``: SeatOffTime charged more;
+    ``stand_through``: a second PelvisHeight term, the stand state searched at sigma 0.2;
     curriculum/runs/<S>_<term>_run1, its best kept as ``init/<S>_<term>_run1_best.par``),
     then its own objective from that best, the shipped ``results/<S>`` (tools/search_on.py
     writes both runs).  Once that solution was searched on again, its run moved to
@@ -164,7 +165,10 @@ CHAINS = {
         # session 37: the reflex chatter charged, then searched on
         *_shaping_stage("AP_normal", 70, 60, searched_on=True),
         # session 38: the seat-off time charged more, then searched on
-        *_shaping_stage("AP_normal", 40, 40, term="seat_off"))),
+        *_shaping_stage("AP_normal", 40, 40, term="seat_off", searched_on=True),
+        # session 39: the stand state and the rise's duration searched wider, asked to
+        # rise through its pause (the run's [search] section), then searched on
+        *_shaping_stage("AP_normal", 100, 40, term="stand_through"))),
     "TP_unloaded": ("init/AS_normal_stage2_best.par", (
         *_TP_UNLOADED_S37,
         *_shaping_stage("TP_unloaded", 40, 40, term="seat_off"))),   # session 39
