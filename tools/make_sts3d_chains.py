@@ -70,20 +70,21 @@ def _wide_search(solution: str, searched_on: bool = False) -> Step:
 
 
 def _shaping_stage(solution: str, generations: int, own_generations: int,
-                   term: str = "chatter", searched_on: bool = False) -> tuple:
+                   term: str = "chatter", searched_on: bool = False, run: int = 1) -> tuple:
     """Sessions 36-39's two steps of a chain: the solution's objective plus a shaping term
     (``chatter``: an ``ActivationChatter`` term; ``seat_off``: SeatOffTime charged more;
     ``stand_through``: a second PelvisHeight term, the stand state searched at sigma 0.2;
-    curriculum/runs/<S>_<term>_run1, its best kept as ``init/<S>_<term>_run1_best.par``),
-    then its own objective from that best, the shipped ``results/<S>`` (tools/search_on.py
-    writes both runs).  Once that solution was searched on again, its run moved to
-    ``curriculum/runs/<S>_after_<term>_run1`` with its best kept as
-    ``init/<S>_after_<term>_run1_best.par``."""
-    own = (Step(f"curriculum/runs/{solution}_after_{term}_run1", own_generations,
-                f"init/{solution}_after_{term}_run1_best.par") if searched_on else
+    curriculum/runs/<S>_<term>_run<N>, its best kept as ``init/<S>_<term>_run<N>_best.par``;
+    N counts the stages of one term on one solution), then its own objective from that best,
+    the shipped ``results/<S>`` (tools/search_on.py writes both runs).  Once that solution
+    was searched on again, its run moved to ``curriculum/runs/<S>_after_<term>_run<N>``
+    with its best kept as ``init/<S>_after_<term>_run<N>_best.par``."""
+    name = f"{solution}_{term}_run{run}"
+    after = f"{solution}_after_{term}_run{run}"
+    own = (Step(f"curriculum/runs/{after}", own_generations, f"init/{after}_best.par")
+           if searched_on else
            Step(f"results/{solution}", own_generations, f"results/{solution}/best.par"))
-    return (Step(f"curriculum/runs/{solution}_{term}_run1", generations,
-                 f"init/{solution}_{term}_run1_best.par"), own)
+    return (Step(f"curriculum/runs/{name}", generations, f"init/{name}_best.par"), own)
 
 
 #: TP's runs before session 27's last two: TP_normal's first run, the knee penalty's runs to
@@ -168,7 +169,9 @@ CHAINS = {
         *_shaping_stage("AP_normal", 40, 40, term="seat_off", searched_on=True),
         # session 39: the stand state and the rise's duration searched wider, asked to
         # rise through its pause (the run's [search] section), then searched on
-        *_shaping_stage("AP_normal", 100, 40, term="stand_through"))),
+        *_shaping_stage("AP_normal", 100, 40, term="stand_through", searched_on=True),
+        # the same again from that solution, the pelvis asked 1 cm higher from 1.6 s
+        *_shaping_stage("AP_normal", 60, 40, term="stand_through", run=2))),
     "TP_unloaded": ("init/AS_normal_stage2_best.par", (
         *_TP_UNLOADED_S37,
         *_shaping_stage("TP_unloaded", 40, 40, term="seat_off"))),   # session 39
@@ -283,7 +286,11 @@ CHAINS = {
         # session 35: the energy charged 25x, the arms searched too (150 generations), then
         # AC_low's own objective searched on from its best (100 generations)
         Step("curriculum/runs/AC_low_energy_run1", 150, "init/AC_low_energy_best.par"),
-        Step("results/AC_low", 100, "results/AC_low/best.par"))),
+        Step("curriculum/runs/AC_low_searched_on_run2", 100,
+             "init/AC_low_searched_on_run2_best.par"),
+        # session 39: the stand state and the rise's duration searched wider, asked to
+        # rise on from 1.6 s (the run's [search] section), then searched on
+        *_shaping_stage("AC_low", 50, 40, term="stand_through"))),
 }
 
 
