@@ -289,8 +289,10 @@ CHAINS = {
         Step("curriculum/runs/AC_low_searched_on_run2", 100,
              "init/AC_low_searched_on_run2_best.par"),
         # session 39: the stand state and the rise's duration searched wider, asked to
-        # rise on from 1.6 s (the run's [search] section), then searched on
-        *_shaping_stage("AC_low", 50, 40, term="stand_through"))),
+        # rise on from 1.6 s (the run's [search] section), then searched on; and again, the
+        # pelvis asked 1 cm higher from 1.65 s
+        *_shaping_stage("AC_low", 50, 40, term="stand_through", searched_on=True),
+        *_shaping_stage("AC_low", 50, 40, term="stand_through", run=2))),
 }
 
 
