@@ -16,9 +16,9 @@ SHIPPED = ("TP_normal", "AS_normal", "TP_unloaded", "AS_unloaded", "AP_normal", 
            "AC_unloaded")
 #: checks a shipped solution is known to fail, and why (the report says so too): exactly these
 #: must fail, so a fix shows here as much as a new failure does
-KNOWN_FAILURES = {
-    # Table 3's energy from the initial position (since session 34, note 5): 2140 J
-    "AC_low": {"metabolic energy"},
+KNOWN_FAILURES: dict = {
+    # none since session 39: AC_low's energy from the initial position, 2140 J from session
+    # 34 on, is 1970 J to the level its rise makes at 90 % of its height (note 5)
 }
 
 
