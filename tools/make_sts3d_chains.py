@@ -292,7 +292,9 @@ CHAINS = {
         # rise on from 1.6 s (the run's [search] section), then searched on; and again, the
         # pelvis asked 1 cm higher from 1.65 s
         *_shaping_stage("AC_low", 50, 40, term="stand_through", searched_on=True),
-        *_shaping_stage("AC_low", 50, 40, term="stand_through", run=2))),
+        *_shaping_stage("AC_low", 50, 40, term="stand_through", run=2, searched_on=True),
+        # and a third time, the pelvis asked at least 0.93 m from 1.7 s
+        *_shaping_stage("AC_low", 50, 40, term="stand_through", run=3))),
 }
 
 
