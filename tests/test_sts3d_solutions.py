@@ -18,7 +18,7 @@ SHIPPED = ("TP_normal", "AS_normal", "TP_unloaded", "AS_unloaded", "AP_normal", 
 #: must fail, so a fix shows here as much as a new failure does
 KNOWN_FAILURES: dict = {
     # none since session 39: AC_low's energy from the initial position, 2140 J from session
-    # 34 on, is 1970 J to the level its rise makes at 90 % of its height (note 5)
+    # 34 on, is 1985 J to the level its rise makes at 90 % of its height (note 5)
 }
 
 
