@@ -20,7 +20,9 @@ interrupted), so it always matches the last ``.par``.
 from __future__ import annotations
 
 import json
+import logging
 import shutil
+import sys
 import time
 from pathlib import Path
 from typing import Optional, Sequence, Union
@@ -30,6 +32,8 @@ import numpy as np
 from ..atomic import atomic_path, atomic_write_text
 from .objective import SimulationObjective
 from .spec import Scenario
+
+log = logging.getLogger(__name__)
 
 __all__ = ["optimize_scenario", "write_best", "prepare_folder", "compact"]
 
@@ -146,6 +150,11 @@ def optimize_scenario(scenario: Scenario, out_dir: Union[str, Path, None],
     objective = SimulationObjective(scenario)
     t = objective.template
     free = t.free
+    for note in objective.setup.notes:
+        log.warning("%s", note)
+    if progress:
+        print(f"{scenario.name}: searching {int(free.sum())} of {len(t)} parameters",
+              file=sys.stderr, flush=True)
     settings = cmaes_settings(opt, seeds[0], max_generations)
     ev = scenario_evaluator(opt, evaluator, workers)
     root = Path(out_dir) if out_dir is not None else None

@@ -7,8 +7,8 @@ it once per worker process.
 """
 from __future__ import annotations
 
+import logging
 import math
-
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
@@ -19,6 +19,8 @@ from ..errors import StsbioError
 from .spec import Scenario, ScenarioError
 
 __all__ = ["Setup", "build", "model_path", "controller_layout"]
+
+log = logging.getLogger(__name__)
 
 #: torso dofs that get a PD motor when the model has a CoordinateActuator on them
 TORSO_DOFS = ("lumbar_extension", "thorax_extension")
@@ -32,6 +34,7 @@ class Setup:
     layout: object
     template: object          # ParameterSet: names, priors and initial values
     measures: list
+    notes: tuple = ()         # what an optimization should say before it starts
 
     def initial_state(self):
         st = self.model.make_state()
@@ -94,7 +97,25 @@ def controller_layout(scenario: Scenario, model):
         raise ScenarioError(f"{scenario.source or '<scenario>'}: [controller]: {err}") from None
 
 
-def _template(scenario: Scenario, layout):
+def _held_by_init(where, init, template, searched) -> tuple:
+    """With ``use_init_std``, a parameter whose std in the init file is 0 is held: a .par
+    written by a run that searched only some states holds every other one at 0, and a run
+    started from it with every parameter meant to be searched would search only those
+    (session 40 found TP_low's and AP_unloaded's later runs had searched 144 of their 1124
+    parameters so).  Said before an optimization starts: it is SCONE's rule, but rarely
+    what a warm start means."""
+    held = searched & ~(template.std > 0)
+    if not held.any():
+        return ()
+    return (f"{where}: [controller] init {init}: its std column is 0 for {int(held.sum())} "
+            f"of the {int(searched.sum())} parameters the template searches (first: "
+            f"{template.names[int(np.flatnonzero(held)[0])]}), so they are held; "
+            "use_init_std = false searches them with the template's std",)
+
+
+def _template(scenario: Scenario, layout) -> tuple:
+    """``(template, notes)``: the controller's parameters with the scenario's start and
+    search space applied, and what an optimization of it should say first."""
     from ..control import ParameterSet, ReflexController
     from ..control.parameters import ParameterError, split_sides
     from ..control.search_space import SearchSpace, SearchSpaceError
@@ -103,6 +124,7 @@ def _template(scenario: Scenario, layout):
     where = scenario.source or "<scenario>"
     search = SearchSpace.from_section(scenario["search"])
     init = scenario.path(c["init"])
+    notes = ()
     try:
         if init is not None:
             if not init.exists():
@@ -122,17 +144,19 @@ def _template(scenario: Scenario, layout):
                     arms = split_sides(arms, t.names)
                 except ParameterError as err:
                     raise ScenarioError(f"{where}: [search] arms_from: {err}") from None
+            searched = t.std > 0
             t.apply_init(search.start(start, arms),
                          use_std=c["use_init_std"],
                          std_factor=c["init_std_factor"], std_offset=c["init_std_offset"],
                          use_best_as_mean=c["init_use_best"])
+            notes = _held_by_init(where, init, t, searched)
         elif search.changes_start:
             raise SearchSpaceError("scale, shift, quiet_arms and arms_from change the start: give "
                                    "[controller] init")
         search.apply(t, known_states=tuple(c["states"]))
     except SearchSpaceError as err:
         raise ScenarioError(f"{where}: [search] {err}") from None
-    return t
+    return t, notes
 
 
 def _standing_with_arms(spec, model, seated: dict, lean_deg: float) -> dict:
@@ -191,5 +215,6 @@ def build(scenario: Scenario) -> Setup:
     except (ValueError, StsbioError) as err:
         raise ScenarioError(f"{scenario.source or '<scenario>'}: [pose]: {err}") from None
     layout = controller_layout(scenario, model)
-    return Setup(scenario, model, q0, layout, _template(scenario, layout),
-                 [make_measure(m) for m in scenario.measures])
+    template, notes = _template(scenario, layout)
+    return Setup(scenario, model, q0, layout, template,
+                 [make_measure(m) for m in scenario.measures], notes)
