@@ -88,3 +88,15 @@ def test_a_term_takes_the_measure_s_own_options(tmp_path):
     assert load_scenario(out / "scenario.toml").measures[-1] == {
         "type": "PelvisHeight", "name": "rise_through", "weight": 1000.0,
         "min_height": 0.925, "start_time": 1.55}
+
+
+def test_a_search_on_searches_every_parameter_whatever_the_start_held(tmp_path):
+    # TP_low's best.par holds 980 of its 1124 parameters at std 0 (its rise state alone was
+    # searched since session 32); the search on must not inherit that
+    from stsbio.scenario.setup import build
+    results = ROOT / "studies" / "sts3d" / "results" / "TP_low"
+    assert _tool().main([str(results), str(tmp_path / "on")]) == 0
+    sc = load_scenario(tmp_path / "on" / "scenario.toml")
+    assert sc["controller"]["use_init_std"] is False
+    setup = build(sc)
+    assert setup.notes == () and setup.template.n_free == len(setup.template) == 1124

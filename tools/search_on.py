@@ -6,9 +6,11 @@
         [--popsize 32] [--sigma 0.01] [--max-generations 60] [--start PAR]
 
 It writes OUT/scenario.toml: the results folder's scenario with its ``[search]`` section
-dropped (every parameter searched, the arms too), its controller started from
-OUT/start.par (a copy of the folder's best.par, or of ``--start``: the objective searched
-on from a stage's best), the optimizer's population, step and
+dropped (every parameter searched, the arms too, each with the template's step:
+``use_init_std = false``, since a best.par holds at std 0 whatever its run held, and
+TP_low's and AP_unloaded's searches on until session 40 searched only their rise state so),
+its controller started from OUT/start.par (a copy of the folder's best.par, or of
+``--start``: the objective searched on from a stage's best), the optimizer's population, step and
 generation limit set, and each ``--measure TYPE:NAME:WEIGHT[:KEY=VALUE,...]`` added as a
 term (a shaping stage, such as session 36's reflex-chatter stage; the options are the
 measure's own keys).  Every other measure is kept as it is.
@@ -75,7 +77,8 @@ def search_on_scenario(results: Path, name: str, measures: list[dict], popsize: 
                              f"{m['name']!r}")
     optimizer = {"popsize": popsize, "sigma": sigma, "max_generations": max_generations}
     out = sc.with_changes(name=name, search=DEFAULTS["search"],
-                          controller={"init": "start.par"}, optimizer=optimizer,
+                          controller={"init": "start.par", "use_init_std": False},
+                          optimizer=optimizer,
                           measures=[*sc.measures, *measures])
     return out.to_toml()
 
