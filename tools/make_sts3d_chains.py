@@ -199,7 +199,9 @@ CHAINS = {
         # session 35: searched on, every parameter (80 generations)
         Step("curriculum/runs/AP_unloaded_run8", 80, "init/AP_unloaded_run8_best.par"),
         # session 37: the reflex chatter charged, then searched on
-        *_shaping_stage("AP_unloaded", 60, 60))),
+        *_shaping_stage("AP_unloaded", 60, 60, searched_on=True),
+        # session 40: every parameter (use_init_std = false)
+        Step("results/AP_unloaded", 60, "results/AP_unloaded/best.par"))),
     "TP_low": ("init/TP_low_r4140_restand_best.par", (
         Step("curriculum/runs/TP_low_r4140_balance3_run1", 28,
              "init/TP_low_r4140_balance3_best.par", {"states": ["P3"], "std": TRUNK}, True),
