@@ -98,7 +98,8 @@ def controller_layout(scenario: Scenario, model):
 
 
 def _held_by_init(where, init, template, searched) -> tuple:
-    """With ``use_init_std``, a parameter whose std in the init file is 0 is held: a .par
+    """``searched``: what the scenario's template and ``[search]`` section would search with
+    the template's steps.  With ``use_init_std``, a parameter whose std in the init file is 0 is held: a .par
     written by a run that searched only some states holds every other one at 0, and a run
     started from it with every parameter meant to be searched would search only those
     (session 40 found TP_low's and AP_unloaded's later runs had searched 144 of their 1124
@@ -108,7 +109,7 @@ def _held_by_init(where, init, template, searched) -> tuple:
     if not held.any():
         return ()
     return (f"{where}: [controller] init {init}: its std column is 0 for {int(held.sum())} "
-            f"of the {int(searched.sum())} parameters the template searches (first: "
+            f"of the {int(searched.sum())} parameters the scenario searches (first: "
             f"{template.names[int(np.flatnonzero(held)[0])]}), so they are held; "
             "use_init_std = false searches them with the template's std",)
 
@@ -144,16 +145,18 @@ def _template(scenario: Scenario, layout) -> tuple:
                     arms = split_sides(arms, t.names)
                 except ParameterError as err:
                     raise ScenarioError(f"{where}: [search] arms_from: {err}") from None
-            searched = t.std > 0
+            reference = t.copy()          # the template's steps, for what the init holds
             t.apply_init(search.start(start, arms),
                          use_std=c["use_init_std"],
                          std_factor=c["init_std_factor"], std_offset=c["init_std_offset"],
                          use_best_as_mean=c["init_use_best"])
-            notes = _held_by_init(where, init, t, searched)
         elif search.changes_start:
             raise SearchSpaceError("scale, shift, quiet_arms and arms_from change the start: give "
                                    "[controller] init")
         search.apply(t, known_states=tuple(c["states"]))
+        if init is not None and c["use_init_std"]:
+            search.apply(reference, known_states=tuple(c["states"]))
+            notes = _held_by_init(where, init, t, reference.std > 0)
     except SearchSpaceError as err:
         raise ScenarioError(f"{where}: [search] {err}") from None
     return t, notes
