@@ -7,7 +7,6 @@ it once per worker process.
 """
 from __future__ import annotations
 
-import logging
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,8 +18,6 @@ from ..errors import StsbioError
 from .spec import Scenario, ScenarioError
 
 __all__ = ["Setup", "build", "model_path", "controller_layout"]
-
-log = logging.getLogger(__name__)
 
 #: torso dofs that get a PD motor when the model has a CoordinateActuator on them
 TORSO_DOFS = ("lumbar_extension", "thorax_extension")
@@ -98,13 +95,13 @@ def controller_layout(scenario: Scenario, model):
 
 
 def _held_by_init(where, init, template, searched) -> tuple:
-    """``searched``: what the scenario's template and ``[search]`` section would search with
-    the template's steps.  With ``use_init_std``, a parameter whose std in the init file is 0 is held: a .par
+    """What an optimization should say of its init's std column.  ``searched``: what the
+    scenario's template and ``[search]`` section would search with the template's steps.
+    With ``use_init_std``, a parameter whose std in the init file is 0 is held: a .par
     written by a run that searched only some states holds every other one at 0, and a run
     started from it with every parameter meant to be searched would search only those
     (session 40 found TP_low's and AP_unloaded's later runs had searched 144 of their 1124
-    parameters so).  Said before an optimization starts: it is SCONE's rule, but rarely
-    what a warm start means."""
+    parameters so).  It is SCONE's rule, but rarely what a warm start means."""
     held = searched & ~(template.std > 0)
     if not held.any():
         return ()
