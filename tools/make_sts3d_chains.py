@@ -154,7 +154,10 @@ CHAINS = {
         Step("curriculum/runs/AS_normal_run3", 111, "init/AS_normal_run3_best.par"),
         _wide_search("AS_normal", searched_on=True),   # session 31
         # session 36: the reflex chatter charged, then searched on
-        *_shaping_stage("AS_normal", 60, 60))),
+        *_shaping_stage("AS_normal", 60, 60, searched_on=True),
+        # session 40: the stand state and the rise's duration searched wider, asked to
+        # rise through its level (the run's [search] section), then searched on
+        *_shaping_stage("AS_normal", 60, 40, term="stand_through"))),
     "AP_normal": ("init/TP_normal_run1_best.par", (
         Step("curriculum/runs/AP_normal_quiet_run1", 65, "init/AP_normal_quiet_run1_best.par",
              {"quiet_arms": True, "arm_std": 0.1}, True),
