@@ -16,7 +16,8 @@ def test_an_init_with_zero_stds_is_named_and_use_init_std_false_searches_all():
     held = build(sc)
     assert held.template.n_free == 144            # the rise state's (P2) legs and trunk
     (note,) = held.notes
-    assert "std column is 0 for 980 of the 1124 parameters the scenario searches" in note and "P1.GMED.C0" in note
+    assert "std column is 0 for 980 of the 1124 parameters the scenario searches" in note
+    assert "P1.GMED.C0" in note
     assert str(RESULTS / "TP_low" / "init.par") in note
     free = build(sc.with_changes(controller={"use_init_std": False}))
     assert free.notes == () and free.template.n_free == 1124

@@ -209,7 +209,8 @@ def test_the_loop_lowers_the_seat_finishes_on_the_target_and_resumes(tool, tmp_p
                                      min=np.array([-5.0, -5.0]), max=np.array([5.0, 5.0]))
     monkeypatch.setattr(objective, "SimulationObjective",
                         lambda scenario: types.SimpleNamespace(
-                            template=template, free_names=lambda: ["a", "b"]))
+                            template=template, free_names=lambda: ["a", "b"],
+                            setup=types.SimpleNamespace(notes=())))
     monkeypatch.setattr(optimization, "prepare_folder", lambda scenario, folder: None)
     written = []
 

@@ -135,6 +135,17 @@ class _BestWriter:
                 self.last[k] = time.monotonic()
 
 
+def announce_search(objective: SimulationObjective, name: str, say=None) -> None:
+    """Before the first generation: warn of what the init's std column holds
+    (``Setup.notes``) and ``say`` (a print-like callable, or None) how many parameters are
+    searched."""
+    t = objective.template
+    for note in objective.setup.notes:
+        log.warning("%s", note)
+    if say is not None:
+        say(f"{name}: searching {int(t.free.sum())} of {len(t.names)} parameters")
+
+
 def optimize_scenario(scenario: Scenario, out_dir: Union[str, Path, None],
                       seeds: Sequence[int] = (1,), *, evaluator=None, workers=None,
                       resume: bool = False, overwrite: bool = False,
@@ -150,11 +161,8 @@ def optimize_scenario(scenario: Scenario, out_dir: Union[str, Path, None],
     objective = SimulationObjective(scenario)
     t = objective.template
     free = t.free
-    for note in objective.setup.notes:
-        log.warning("%s", note)
-    if progress:
-        print(f"{scenario.name}: searching {int(free.sum())} of {len(t)} parameters",
-              file=sys.stderr, flush=True)
+    announce_search(objective, scenario.name,
+                    (lambda m: print(m, file=sys.stderr, flush=True)) if progress else None)
     settings = cmaes_settings(opt, seeds[0], max_generations)
     ev = scenario_evaluator(opt, evaluator, workers)
     root = Path(out_dir) if out_dir is not None else None

@@ -165,7 +165,8 @@ def lower_seat(scenario, folder: Path, *, seed=None, workers=None, max_generatio
     :class:`~stsbio.optimize.OptimizationResult` (its best is the lowest fitness on any
     seat: read ``standing/`` and ``finished/``) and the :class:`SeatSchedule`."""
     from ..optimize import Run
-    from .optimization import cmaes_settings, prepare_folder, scenario_evaluator, write_best
+    from .optimization import (announce_search, cmaes_settings, prepare_folder,
+                               scenario_evaluator, write_best)
     cfg = scenario["seat_lowering"]
     start, target = scenario["chair"]["seat_height"], cfg["to"]
     floor = stands_floor(scenario)
@@ -178,6 +179,7 @@ def lower_seat(scenario, folder: Path, *, seed=None, workers=None, max_generatio
     prepare_folder(scenario, folder)
     here = SeatObjective(scenario)     # this process's: the template and each best's replay
     first = here.objective(start)
+    announce_search(first, scenario.name, log)
     t = first.template
     opt = scenario["optimizer"]
     # the fitness rises as the seat goes down: no stop for lack of progress
